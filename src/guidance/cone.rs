@@ -1,0 +1,362 @@
+//! Collision estimation (paper §2.2): the two planar cone tests, eqs (1)–(2),
+//! the exact 3-D cone test on the relative velocity, the look-ahead horizon,
+//! and the angle change each of the four tangent options needs.
+//!
+//! Entry point: [`collision_cone_check`].
+
+use super::error::GuidanceError;
+use super::geometry::{PlaneDecomposition, wrap_angle};
+
+/// Two angles closer than this (rad) count as a tie when choosing the tangent
+/// option with the smallest needed change.
+pub const TIE_TOLERANCE: f64 = 1e-9;
+
+/// The plane an avoidance manoeuvre works in (paper §2.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Plane {
+    /// The horizontal plane XOY: the heading ψ changes.
+    Horizontal,
+    /// The vertical plane rOZ: the flight-path angle φ changes.
+    Vertical,
+}
+
+/// Which tangent of the obstacle cone the velocity is steered onto.
+///
+/// The side also fixes the plane: `Left`/`Right` are horizontal, `Up`/`Down`
+/// vertical. "Left" is counter-clockwise seen from above (towards larger ψ).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Side {
+    /// Horizontal tangent θ = σ1 + ε1.
+    Left,
+    /// Horizontal tangent θ = σ1 − ε1.
+    Right,
+    /// Vertical tangent θ = σ2 + ε2.
+    Up,
+    /// Vertical tangent θ = σ2 − ε2 (the one of the paper's eq. 14).
+    Down,
+}
+
+impl Side {
+    /// All four options in tie-break priority order: when two needed changes
+    /// are equal within [`TIE_TOLERANCE`], the earlier one wins. Right comes
+    /// first so that two UAVs meeting exactly head-on both turn right (as in
+    /// the rules of the air) and separate instead of mirroring into each
+    /// other; the horizontal plane comes before the vertical one.
+    pub const PRIORITY: [Side; 4] = [Side::Right, Side::Left, Side::Up, Side::Down];
+
+    /// The plane this side belongs to.
+    pub fn plane(self) -> Plane {
+        match self {
+            Side::Left | Side::Right => Plane::Horizontal,
+            Side::Up | Side::Down => Plane::Vertical,
+        }
+    }
+
+    /// +1 for Left/Up (θ = σ + ε), −1 for Right/Down (θ = σ − ε).
+    pub fn sign(self) -> f64 {
+        match self {
+            Side::Left | Side::Up => 1.0,
+            Side::Right | Side::Down => -1.0,
+        }
+    }
+
+    /// Lower-case name, as used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+            Side::Up => "up",
+            Side::Down => "down",
+        }
+    }
+}
+
+impl Plane {
+    /// Lower-case name, as used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Plane::Horizontal => "horizontal",
+            Plane::Vertical => "vertical",
+        }
+    }
+}
+
+/// One tangent option of the cone and the change of the relative velocity's
+/// angle it needs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TangentOption {
+    /// Which tangent.
+    pub side: Side,
+    /// Its angle θ: a heading (horizontal) or a flight-path angle (vertical),
+    /// rad.
+    pub target: f64,
+    /// The signed change `θ − ψ_rel` (wrapped to (−π, π]) or `θ − φ_rel`, rad.
+    /// Its magnitude is η0 if this option is chosen.
+    pub change: f64,
+}
+
+/// Result of [`collision_cone_check`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConeCheck {
+    /// Eq. (1) on the relative velocity: σ1 − ε1 < ψ_rel < σ1 + ε1 (true when
+    /// the UAV is inside the obstacle's horizontal footprint, r <= R_p, and
+    /// the relative velocity has a horizontal part or is zero).
+    pub horizontal_in_cone: bool,
+    /// Eq. (2) on the relative velocity: σ2 − ε2 < φ_rel < σ2 + ε2.
+    pub vertical_in_cone: bool,
+    /// The paper's prediction: eqs (1) and (2) both hold. Necessary for a
+    /// collision but not sufficient (NOTES.md).
+    pub planar_predicts_collision: bool,
+    /// The range is decreasing: `los · v_rel > 0`.
+    pub closing: bool,
+    /// Angle between the relative velocity and the LOS, rad (π/2 when the
+    /// relative velocity is zero).
+    pub los_angle: f64,
+    /// The exact 3-D test: closing and `angle(v_rel, LOS) < asin(R_p/ρ)`.
+    pub in_cone_3d: bool,
+    /// Time to closest approach on straight lines, s (`None` when not closing
+    /// or when the relative velocity is zero).
+    pub time_to_closest_approach: Option<f64>,
+    /// Distance at the straight-line closest approach, m (ρ when not closing).
+    pub miss_distance: f64,
+    /// Time until the straight-line relative motion first touches R_p, s
+    /// (`None` when it never does).
+    pub time_to_contact: Option<f64>,
+    /// The closest approach lies within the look-ahead horizon.
+    pub within_horizon: bool,
+    /// The verdict the guidance acts on: `in_cone_3d && within_horizon`.
+    pub collision_predicted: bool,
+    /// The four tangent options in [`Side::PRIORITY`] order; `None` where the
+    /// plane is degenerate (horizontal when r <= R_p or the relative velocity
+    /// has no horizontal part; every option when the relative velocity is
+    /// zero).
+    pub options: [Option<TangentOption>; 4],
+}
+
+impl ConeCheck {
+    /// The option with the smallest needed |change| (paper §2.3: "compare the
+    /// size of the angle changes"), ties within [`TIE_TOLERANCE`] broken by
+    /// [`Side::PRIORITY`]. `None` when no option is available.
+    pub fn smallest_change(&self) -> Option<TangentOption> {
+        let min = self
+            .options
+            .iter()
+            .flatten()
+            .map(|o| o.change.abs())
+            .fold(f64::INFINITY, f64::min);
+        self.options
+            .iter()
+            .flatten()
+            .find(|o| o.change.abs() <= min + TIE_TOLERANCE)
+            .copied()
+    }
+
+    /// The option for a given side, if available.
+    pub fn option(&self, side: Side) -> Option<TangentOption> {
+        self.options.iter().flatten().find(|o| o.side == side).copied()
+    }
+}
+
+/// Eq. (1): `σ1 − ε1 < ψ < σ1 + ε1`, with the angle difference wrapped.
+pub fn horizontal_cone_test(sigma1: f64, eps1: f64, heading: f64) -> bool {
+    wrap_angle(heading - sigma1).abs() < eps1
+}
+
+/// Eq. (2): `σ2 − ε2 < φ < σ2 + ε2`.
+pub fn vertical_cone_test(sigma2: f64, eps2: f64, flight_path: f64) -> bool {
+    (flight_path - sigma2).abs() < eps2
+}
+
+/// The tangent angle θ of `side` in the decomposed geometry: σ1 ± ε1
+/// (horizontal) or σ2 ± ε2 (vertical), rad. `None` for a horizontal side when
+/// r <= R_p.
+pub fn tangent_angle(geom: &PlaneDecomposition, side: Side) -> Option<f64> {
+    match side.plane() {
+        Plane::Horizontal => geom
+            .eps1
+            .map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
+        Plane::Vertical => Some(geom.sigma2 + side.sign() * geom.eps2),
+    }
+}
+
+/// Collision check of paper §2.2 for a still or moving obstacle (relative
+/// velocity), with a look-ahead `horizon` (s, > 0, may be `f64::INFINITY`) on
+/// the time to closest approach.
+///
+/// Reports both the paper's planar tests (eqs 1–2, applied to ψ_rel and φ_rel)
+/// and the exact 3-D test `angle(v_rel, LOS) < asin(R_p/ρ)` (NOTES.md); the
+/// guidance acts on the exact one. A zero relative velocity is not an error
+/// here: the pair never closes, so no collision is predicted and no option is
+/// offered.
+pub fn collision_cone_check(
+    geom: &PlaneDecomposition,
+    horizon: f64,
+) -> Result<ConeCheck, GuidanceError> {
+    if horizon.is_nan() {
+        return Err(GuidanceError::NonFinite {
+            what: "look-ahead horizon",
+            value: horizon,
+        });
+    }
+    if horizon <= 0.0 {
+        return Err(GuidanceError::NonPositive {
+            what: "look-ahead horizon",
+            value: horizon,
+        });
+    }
+    let zero_rel = geom.relative_velocity_is_zero();
+    let has_horizontal = geom.rel_horizontal_speed >= super::geometry::MIN_RELATIVE_SPEED;
+
+    let horizontal_in_cone = match geom.eps1 {
+        Some(e1) => has_horizontal && horizontal_cone_test(geom.sigma1, e1, geom.rel_heading),
+        None => true,
+    };
+    let vertical_in_cone =
+        !zero_rel && vertical_cone_test(geom.sigma2, geom.eps2, geom.rel_flight_path);
+
+    let v = geom.rel_velocity;
+    let b = geom.los.dot(&v);
+    let closing = !zero_rel && b > 0.0;
+    let los_angle = if zero_rel {
+        std::f64::consts::FRAC_PI_2
+    } else {
+        geom.los.cross(&v).norm().atan2(b)
+    };
+    let in_cone_3d = closing && los_angle < geom.eps2;
+    let v2 = geom.rel_speed * geom.rel_speed;
+    let (time_to_closest_approach, miss_distance) = if closing {
+        let t = b / v2;
+        (Some(t), (geom.los - v * t).norm())
+    } else {
+        (None, geom.rho)
+    };
+    let time_to_contact = if closing {
+        let rp = geom.expanded_radius;
+        let c = geom.rho * geom.rho - rp * rp;
+        let disc = b * b - v2 * c;
+        (disc >= 0.0).then(|| c / (b + disc.sqrt()))
+    } else {
+        None
+    };
+    let within_horizon = time_to_closest_approach.is_some_and(|t| t <= horizon);
+
+    let mut options = [None; 4];
+    if !zero_rel {
+        for (slot, side) in options.iter_mut().zip(Side::PRIORITY) {
+            let current = match side.plane() {
+                Plane::Horizontal if !has_horizontal => continue,
+                Plane::Horizontal => geom.rel_heading,
+                Plane::Vertical => geom.rel_flight_path,
+            };
+            if let Some(target) = tangent_angle(geom, side) {
+                let change = match side.plane() {
+                    Plane::Horizontal => wrap_angle(target - current),
+                    Plane::Vertical => target - current,
+                };
+                *slot = Some(TangentOption {
+                    side,
+                    target,
+                    change,
+                });
+            }
+        }
+    }
+
+    Ok(ConeCheck {
+        horizontal_in_cone,
+        vertical_in_cone,
+        planar_predicts_collision: horizontal_in_cone && vertical_in_cone,
+        closing,
+        los_angle,
+        in_cone_3d,
+        time_to_closest_approach,
+        miss_distance,
+        time_to_contact,
+        within_horizon,
+        collision_predicted: in_cone_3d && within_horizon,
+        options,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guidance::geometry::{ObstacleState, UavState, plane_decomposition};
+    use nalgebra::Vector3;
+
+    fn geom(uav_vel: Vector3<f64>, obs: Vector3<f64>, obs_vel: Vector3<f64>, rp: f64) -> PlaneDecomposition {
+        let uav = UavState::from_velocity(Vector3::zeros(), uav_vel).unwrap();
+        plane_decomposition(&uav, &ObstacleState::moving(obs, obs_vel), rp).unwrap()
+    }
+
+    #[test]
+    fn straight_at_obstacle_is_a_collision_with_exact_contact_time() {
+        let g = geom(
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(100.0, 0.0, 0.0),
+            Vector3::zeros(),
+            5.0,
+        );
+        let c = collision_cone_check(&g, f64::INFINITY).unwrap();
+        assert!(c.collision_predicted && c.planar_predicts_collision);
+        assert_eq!(c.time_to_contact, Some(9.5));
+        assert_eq!(c.time_to_closest_approach, Some(10.0));
+        assert_eq!(c.miss_distance, 0.0);
+        // exact head-on tie: right wins by the documented priority
+        assert_eq!(c.smallest_change().unwrap().side, Side::Right);
+    }
+
+    #[test]
+    fn horizon_limits_prediction() {
+        let g = geom(
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(100.0, 0.0, 0.0),
+            Vector3::zeros(),
+            5.0,
+        );
+        let c = collision_cone_check(&g, 9.0).unwrap();
+        assert!(c.in_cone_3d && !c.within_horizon && !c.collision_predicted);
+        assert!(collision_cone_check(&g, 0.0).is_err());
+        assert!(collision_cone_check(&g, f64::NAN).is_err());
+    }
+
+    #[test]
+    fn moving_obstacle_uses_relative_velocity() {
+        // Obstacle flies alongside at the UAV's velocity: never closes.
+        let g = geom(
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(100.0, 0.0, 0.0),
+            Vector3::new(10.0, 0.0, 0.0),
+            5.0,
+        );
+        let c = collision_cone_check(&g, f64::INFINITY).unwrap();
+        assert!(!c.closing && !c.collision_predicted);
+        assert!(c.options.iter().all(Option::is_none));
+        assert!(c.los_angle.is_finite() && c.miss_distance.is_finite());
+        // Obstacle crossing so that it meets the UAV at (100, 0, 0) at t = 10 s.
+        let g = geom(
+            Vector3::new(10.0, 0.0, 0.0),
+            Vector3::new(100.0, -100.0, 0.0),
+            Vector3::new(0.0, 10.0, 0.0),
+            5.0,
+        );
+        let c = collision_cone_check(&g, f64::INFINITY).unwrap();
+        assert!(c.collision_predicted);
+        approx::assert_relative_eq!(c.time_to_closest_approach.unwrap(), 10.0, max_relative = 1e-14);
+    }
+
+    #[test]
+    fn planar_tests_are_necessary_not_sufficient() {
+        // Velocity inside both planar cones but outside the 3-D cone: aim at a
+        // corner of the box around the sphere.
+        let rp = 1000.0;
+        let obs = Vector3::new(10_000.0, 0.0, 0.0);
+        let d: f64 = 0.09; // rad, just under eps1 = eps2 = asin(0.1) = 0.1002
+        let v = Vector3::new(d.cos() * d.cos(), d.cos() * d.sin(), d.sin()) * 100.0;
+        let g = geom(v, obs, Vector3::zeros(), rp);
+        let c = collision_cone_check(&g, f64::INFINITY).unwrap();
+        assert!(c.planar_predicts_collision);
+        assert!(!c.in_cone_3d, "angle {} vs eps2 {}", c.los_angle, g.eps2);
+        assert!(c.miss_distance > rp);
+    }
+}
