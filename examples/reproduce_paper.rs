@@ -14,7 +14,12 @@ use pn_avoid::guidance::{
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let deg = f64::to_degrees;
-    let uav = UavState::new(Vector3::zeros(), 244.0, 137f64.to_radians(), 35f64.to_radians());
+    let uav = UavState::new(
+        Vector3::zeros(),
+        244.0,
+        137f64.to_radians(),
+        35f64.to_radians(),
+    );
     let obstacle = ObstacleState::still(Vector3::new(-10e3, 10e3, 10e3));
     let rp = 2000.0;
     let geom = plane_decomposition(&uav, &obstacle, rp)?;

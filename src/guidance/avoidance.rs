@@ -123,7 +123,7 @@ pub fn avoidance_vector_rate_horizontal(
         });
     };
     let rp = geom.expanded_radius;
-    let tangent = (geom.r * geom.r - rp * rp).sqrt();
+    let tangent = ((geom.r - rp) * (geom.r + rp)).sqrt();
     let sigma_dot = los_rate_horizontal(geom)?;
     let r_dot = horizontal_range_rate(geom)?;
     let gamma_dot = -r_dot * rp / (geom.r * tangent);
@@ -151,7 +151,7 @@ pub fn avoidance_vector_rate_vertical(
         });
     }
     let rp = geom.expanded_radius;
-    let tangent = (geom.rho * geom.rho - rp * rp).sqrt();
+    let tangent = ((geom.rho - rp) * (geom.rho + rp)).sqrt();
     let sigma_dot = los_rate_vertical(geom)?;
     let eps_dot = -range_rate(geom) * rp / (geom.rho * tangent);
     Ok(sigma_dot + side.sign() * eps_dot)
@@ -185,7 +185,7 @@ pub fn avoidance_vector(
                 theta,
                 theta_dot,
                 eta: wrap_angle(theta - geom.rel_heading),
-                tangent_length: (geom.r * geom.r - rp * rp).sqrt(),
+                tangent_length: ((geom.r - rp) * (geom.r + rp)).sqrt(),
                 range_rate: horizontal_range_rate(geom)?,
                 rel_speed: geom.rel_horizontal_speed,
             })
@@ -198,7 +198,7 @@ pub fn avoidance_vector(
                 theta,
                 theta_dot,
                 eta: theta - geom.rel_flight_path,
-                tangent_length: (geom.rho * geom.rho - rp * rp).sqrt(),
+                tangent_length: ((geom.rho - rp) * (geom.rho + rp)).sqrt(),
                 range_rate: range_rate(geom),
                 rel_speed: geom.rel_speed,
             })

@@ -153,7 +153,11 @@ impl ConeCheck {
 
     /// The option for a given side, if available.
     pub fn option(&self, side: Side) -> Option<TangentOption> {
-        self.options.iter().flatten().find(|o| o.side == side).copied()
+        self.options
+            .iter()
+            .flatten()
+            .find(|o| o.side == side)
+            .copied()
     }
 }
 
@@ -172,9 +176,7 @@ pub fn vertical_cone_test(sigma2: f64, eps2: f64, flight_path: f64) -> bool {
 /// r <= R_p.
 pub fn tangent_angle(geom: &PlaneDecomposition, side: Side) -> Option<f64> {
     match side.plane() {
-        Plane::Horizontal => geom
-            .eps1
-            .map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
+        Plane::Horizontal => geom.eps1.map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
         Plane::Vertical => Some(geom.sigma2 + side.sign() * geom.eps2),
     }
 }
@@ -284,7 +286,12 @@ mod tests {
     use crate::guidance::geometry::{ObstacleState, UavState, plane_decomposition};
     use nalgebra::Vector3;
 
-    fn geom(uav_vel: Vector3<f64>, obs: Vector3<f64>, obs_vel: Vector3<f64>, rp: f64) -> PlaneDecomposition {
+    fn geom(
+        uav_vel: Vector3<f64>,
+        obs: Vector3<f64>,
+        obs_vel: Vector3<f64>,
+        rp: f64,
+    ) -> PlaneDecomposition {
         let uav = UavState::from_velocity(Vector3::zeros(), uav_vel).unwrap();
         plane_decomposition(&uav, &ObstacleState::moving(obs, obs_vel), rp).unwrap()
     }
@@ -342,7 +349,11 @@ mod tests {
         );
         let c = collision_cone_check(&g, f64::INFINITY).unwrap();
         assert!(c.collision_predicted);
-        approx::assert_relative_eq!(c.time_to_closest_approach.unwrap(), 10.0, max_relative = 1e-14);
+        approx::assert_relative_eq!(
+            c.time_to_closest_approach.unwrap(),
+            10.0,
+            max_relative = 1e-14
+        );
     }
 
     #[test]

@@ -11,7 +11,9 @@
 use super::avoidance::AvoidanceVector;
 use super::error::{GuidanceError, finite, positive};
 use super::geometry::{PlaneDecomposition, UavState};
-use super::pn::{GAIN_LOWER_BOUND, OverloadLimit, relative_turn_direction, uav_rates_from_acceleration};
+use super::pn::{
+    GAIN_LOWER_BOUND, OverloadLimit, relative_turn_direction, uav_rates_from_acceleration,
+};
 
 /// The default convergence tolerance on |η|, rad (0.1°). Its sine is the
 /// default completion threshold ε of eq. (23).

@@ -227,8 +227,12 @@ pub fn plane_decomposition(
     let r = los.x.hypot(los.y);
     let sigma1 = if r > 0.0 { los.y.atan2(los.x) } else { 0.0 };
     let sigma2 = los.z.atan2(r);
-    let eps1 = (r > expanded_radius).then(|| (expanded_radius / r).asin());
-    let eps2 = (expanded_radius / rho).asin();
+    // asin(R_p/d) written as atan2(R_p, √((d − R_p)(d + R_p))): the same
+    // angle, but well conditioned near the tangent point where R_p/d → 1.
+    let half_angle =
+        |d: f64| expanded_radius.atan2(((d - expanded_radius) * (d + expanded_radius)).sqrt());
+    let eps1 = (r > expanded_radius).then(|| half_angle(r));
+    let eps2 = half_angle(rho);
 
     let rel_velocity = uav.velocity() - obstacle.velocity;
     let rel_speed = rel_velocity.norm();

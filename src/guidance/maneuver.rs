@@ -16,6 +16,10 @@
 //!   behind. This is where θ stops being meaningful — at the tangent point L
 //!   = 0 and θ̇ ∝ 1/L, and after it the chosen tangent no longer points along
 //!   the track — so the law hands back control *before* θ is evaluated there.
+//!   In discrete time the same hand-back happens one step early, when the
+//!   tangent point is less than one step ahead (`L <= v_rel dt`): within
+//!   that step θ would become undefined, and no command held over it can do
+//!   better than the straight tangent the UAV is already on.
 //!   Once passed, the manoeuvre is over; it is never resumed.
 //! * [`ManeuverStatus::Degenerate`] — the latched plane has no avoidance
 //!   vector here (horizontal plane with r <= R_p: the UAV is above or below
@@ -137,7 +141,9 @@ pub fn maneuver_step(
         }
         Err(e) => return Err(e),
     };
-    if av.range_rate >= 0.0 {
+    // The tangent point is reached within this step: θ is about to become
+    // undefined (L → 0, θ̇ ∝ 1/L), so control is handed back now.
+    if av.range_rate >= 0.0 || av.tangent_length <= av.rel_speed * dt {
         return Ok(ended);
     }
     let command = pn_command(uav, geom, &av, cfg.gain, &cfg.limit, dt)?;
@@ -234,8 +240,8 @@ pub fn resume_command(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::geometry::{ObstacleState, plane_decomposition};
     use crate::guidance::gains::DEFAULT_CONVERGENCE_TOLERANCE;
+    use crate::guidance::geometry::{ObstacleState, plane_decomposition};
 
     fn cfg() -> ManeuverConfig {
         ManeuverConfig {

@@ -238,8 +238,16 @@ mod tests {
             let uav = UavState::new(Vector3::zeros(), 50.0, psi, 0.0);
             let accel = Vector3::new(-f64::sin(psi_rel), f64::cos(psi_rel), 0.0) * a;
             let (rates, normal) = uav_rates_from_acceleration(&uav, &accel);
-            assert_relative_eq!(rates.speed_rate, -a * f64::sin(psi_rel - psi), epsilon = 1e-12);
-            assert_relative_eq!(rates.heading_rate, a * f64::cos(psi_rel - psi) / 50.0, epsilon = 1e-12);
+            assert_relative_eq!(
+                rates.speed_rate,
+                -a * f64::sin(psi_rel - psi),
+                epsilon = 1e-12
+            );
+            assert_relative_eq!(
+                rates.heading_rate,
+                a * f64::cos(psi_rel - psi) / 50.0,
+                epsilon = 1e-12
+            );
             assert_relative_eq!(normal, (a * f64::cos(psi_rel - psi)).abs(), epsilon = 1e-12);
             assert_eq!(rates.flight_path_rate, 0.0);
         }
@@ -300,7 +308,11 @@ mod tests {
         let c = pn_command(&uav, &g, &av, 100.0, &OverloadLimit::new(1e9), 50.0).unwrap();
         assert!(c.overshoot_limited);
         let turned = c.rel_turn_rate * 50.0;
-        assert_relative_eq!(wrap_angle(turned - av.theta_dot * 50.0), av.eta, epsilon = 1e-12);
+        assert_relative_eq!(
+            wrap_angle(turned - av.theta_dot * 50.0),
+            av.eta,
+            epsilon = 1e-12
+        );
     }
 
     #[test]
