@@ -48,6 +48,8 @@ pub struct Sample {
     pub eta: Option<f64>,
     /// Commanded normal overload, g.
     pub overload: f64,
+    /// Normal overload the law demanded before saturation, g.
+    pub demanded_overload: f64,
     /// The command was saturated.
     pub saturated: bool,
     /// Horizontal distance to the obstacle centre, m.
@@ -154,6 +156,7 @@ pub fn simulate_encounter(
             theta: None,
             eta: None,
             overload: 0.0,
+            demanded_overload: 0.0,
             saturated: false,
             horizontal_distance: h,
             distance: d,
@@ -185,13 +188,19 @@ pub fn simulate_encounter(
                 sample.eta = step.avoidance.map(|a| a.eta);
                 if let Some(c) = step.command {
                     sample.overload = c.overload;
+                    sample.demanded_overload = c.demanded_overload;
                     sample.saturated = c.saturated;
                     ever_saturated |= c.saturated;
                 }
                 rates = step.rates();
                 let first = maneuvers == 1;
                 if let Some(rec) = record.as_mut().filter(|_| first) {
-                    if rec.converged.is_none() && step.status == ManeuverStatus::Tracking {
+                    if rec.converged.is_none()
+                        && matches!(
+                            step.status,
+                            ManeuverStatus::Tracking | ManeuverStatus::Clear
+                        )
+                    {
                         rec.converged = Some(t);
                     }
                     if step.status == ManeuverStatus::Passed {

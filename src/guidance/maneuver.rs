@@ -10,6 +10,21 @@
 //! * [`ManeuverStatus::Tracking`] — |η| <= tolerance: the relative velocity
 //!   lies on the tangent. PN goes on (its command is then ≈ 0, because θ̇ ∝
 //!   sin η), so the UAV follows the tangent line to the tangent point.
+//! * [`ManeuverStatus::Clear`] — and, with `Tracking`, no command at all —
+//!   once the straight line of the relative velocity already misses R_p
+//!   ([`straight_line_clears`]): in the vertical plane as soon as that holds,
+//!   in the horizontal plane only when the relative velocity is also on or
+//!   beyond the tangent. For a still or constant-velocity obstacle a
+//!   straight line that misses keeps missing, so holding course is safe.
+//!   It is what keeps the vertical manoeuvre sane: when the UAV does not
+//!   fly in the LOS's vertical plane (ψ_rel ≠ σ1), the paper's θ = σ2 ± ε2
+//!   (eq. 11–17) is the tangent in a plane the UAV is not moving in; that
+//!   plane swings round as the UAV draws level with the obstacle, θ keeps
+//!   moving although the 3-D pass is already clear, and chasing it demands
+//!   ever larger overloads near the obstacle (found by the property tests:
+//!   saturation at 5 g with N far below N_max). In the horizontal plane the
+//!   projected problem is exactly planar and the law converges from inside
+//!   the cone, so there this only triggers after an overshoot.
 //! * [`ManeuverStatus::Passed`] — the in-plane range rate is >= 0 (ṙ for the
 //!   horizontal plane, ρ̇ for the vertical one): the closest approach in the
 //!   manoeuvre plane, which for a converged pass is the tangent point, is
@@ -57,6 +72,10 @@ pub enum ManeuverStatus {
     Converging,
     /// |η| within the tolerance: following the tangent.
     Tracking,
+    /// The relative velocity is beyond the tangent (on the outside of the
+    /// cone by more than the tolerance) and its straight line misses R_p:
+    /// hold course until the pass.
+    Clear,
     /// The closest approach in the manoeuvre plane is behind: the manoeuvre
     /// has ended.
     Passed,
@@ -146,8 +165,24 @@ pub fn maneuver_step(
     if av.range_rate >= 0.0 || av.tangent_length <= av.rel_speed * dt {
         return Ok(ended);
     }
+    let converged = av.eta.abs() <= cfg.convergence_tolerance;
+    // The straight line already misses (horizontal: and the velocity is on
+    // or beyond the tangent): nothing left to steer. See the module docs.
+    let outside = side.sign() * av.eta <= cfg.convergence_tolerance;
+    let may_hold = outside || side.plane() == Plane::Vertical;
+    if may_hold && straight_line_clears(geom, side.plane()) {
+        return Ok(ManeuverStep {
+            status: if converged {
+                ManeuverStatus::Tracking
+            } else {
+                ManeuverStatus::Clear
+            },
+            avoidance: Some(av),
+            command: None,
+        });
+    }
     let command = pn_command(uav, geom, &av, cfg.gain, &cfg.limit, dt)?;
-    let status = if av.eta.abs() <= cfg.convergence_tolerance {
+    let status = if converged {
         ManeuverStatus::Tracking
     } else {
         ManeuverStatus::Converging
@@ -157,6 +192,23 @@ pub fn maneuver_step(
         avoidance: Some(av),
         command: Some(command),
     })
+}
+
+/// The plane's exact sufficient test for a miss on the current straight
+/// line: horizontal, the projected line misses the projected disc
+/// (|ψ_rel − σ1| >= ε1, eq. 1 negated); vertical, the 3-D line misses the
+/// sphere (angle(v_rel, LOS) >= ε2), which `φ_rel` on the far side of σ2 ± ε2
+/// implies but does not require when ψ_rel ≠ σ1.
+pub fn straight_line_clears(geom: &PlaneDecomposition, plane: Plane) -> bool {
+    match plane {
+        Plane::Horizontal => geom
+            .eps1
+            .is_some_and(|e1| wrap_angle(geom.rel_heading - geom.sigma1).abs() >= e1),
+        Plane::Vertical => {
+            let v = geom.rel_velocity;
+            geom.los.cross(&v).norm().atan2(geom.los.dot(&v)) >= geom.eps2
+        }
+    }
 }
 
 /// The command that turns the UAV back toward a goal after a manoeuvre.
