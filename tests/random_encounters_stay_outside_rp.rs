@@ -15,6 +15,7 @@ use pn_avoid::guidance::{
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
 use proptest::test_runner::{Config, TestRunner};
+use std::f64::consts::PI;
 
 const DT: f64 = 0.01;
 const MAX_OVERLOAD: f64 = 5.0;
@@ -32,14 +33,14 @@ struct Encounter {
 fn encounter() -> impl Strategy<Value = Encounter> {
     (
         50.0..300.0f64,                      // UAV speed
-        -3.14..3.14f64,                      // heading
+        -PI..PI,                             // heading
         -0.35..0.35f64,                      // flight-path angle (±20°)
         prop_oneof![Just(0.0), 0.1..0.5f64], // obstacle speed / UAV speed (still or moving)
-        (-3.14..3.14f64, -0.5..0.5f64),      // obstacle velocity direction
+        (-PI..PI, -0.5..0.5f64),             // obstacle velocity direction
         2_000.0..10_000.0f64,                // distance ρ
         0.03..0.25f64,                       // R_p / ρ
         0.0..0.9f64,                         // offset of the LOS from v_rel, fraction of ε2
-        -3.14..3.14f64,                      // direction of that offset around v_rel
+        -PI..PI,                             // direction of that offset around v_rel
         0.01..1.0f64,                        // gain fraction
     )
         .prop_map(
