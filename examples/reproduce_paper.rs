@@ -132,12 +132,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let m = s.maneuver.unwrap();
             assert_eq!(m.side, Side::Left);
             println!(
-                "N = {n:7.3}, dt = {dt}: converged (|psi - theta| < 0.1 deg) at {:.3} s, peak overload {:.4} g at {:.3} s, saturated: {}, min horizontal distance {:.3} m at {:.2} s, min 3-D distance {:.3} m at {:.2} s, pass ended {:.2} s, final heading {:.4} deg",
+                "N = {n:7.3}, dt = {dt}: converged (|psi - theta| < 0.1 deg) at {:.3} s, peak overload {:.4} g at {:.3} s, saturated: {}, min horizontal distance R_p {:+.3e} m at {:.2} s, min 3-D distance {:.3} m at {:.2} s, pass ended {:.2} s, final heading {:.4} deg",
                 m.converged.unwrap_or(f64::NAN),
                 s.peak_overload.0,
                 s.peak_overload.1,
                 s.ever_saturated,
-                s.min_horizontal_distance.0,
+                s.min_horizontal_distance.0 - rp,
                 s.min_horizontal_distance.1,
                 s.min_distance.0,
                 s.min_distance.1,

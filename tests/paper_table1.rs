@@ -139,11 +139,13 @@ fn common_checks(r: &EncounterRun, dt: f64) {
     // tangent from inside, with sin η ∝ L^(N−1), so the track touches the
     // circle r = R_p from outside. The minimum is sampled every v dt (2 m at
     // dt = 0.01 s); the sagitta of a 2 m chord of the 2 km circle is 0.25 mm.
-    // We allow 1 mm below R_p (integration error O(dt²) on 14 km is below
-    // that) and 1 m above (the residual η < 0.1° at convergence, decaying).
+    // PN converges from inside the cone with sin η ∝ L^(N−1), so the
+    // continuous pass touches r = R_p exactly; what is left is the
+    // integration error, O(dt²) per step, far below a millimetre over 14 km
+    // (measured: a few µm). We allow 1 mm either side.
     let (h, _) = s.min_horizontal_distance;
     assert!(h >= RP - 1e-3, "penetrates the horizontal circle: {h}");
-    assert!(h <= RP + 1.0, "not tangent: {h}");
+    assert!(h <= RP + 1e-3, "not tangent: {h}");
     // 3-D: the UAV passes about 200 m below the centre's altitude, so the
     // 3-D distance is larger than R_p (NOTES.md)
     assert!(s.min_distance.0 > RP + 1.0);
