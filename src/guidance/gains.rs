@@ -39,6 +39,24 @@ fn check_eta0_eps(eta0: f64, epsilon: f64) -> Result<f64, GuidanceError> {
     Ok(s)
 }
 
+/// Checks the inputs shared by both completion times (N > 1, the formula's
+/// own domain) and returns sin η0.
+fn check_completion_inputs(
+    gain: f64,
+    eta0: f64,
+    r0: f64,
+    rel_speed: f64,
+    epsilon: f64,
+) -> Result<f64, GuidanceError> {
+    finite("navigation gain N", gain)?;
+    if gain <= 1.0 {
+        return Err(GuidanceError::GainTooLow { gain, lower: 1.0 });
+    }
+    positive("initial tangent length R(0)", r0)?;
+    positive("relative speed", rel_speed)?;
+    check_eta0_eps(eta0, epsilon)
+}
+
 /// Eq. (23): completion time of the avoidance manoeuvre, s,
 ///
 /// `t_f = R(0)/v · [1 − χ_f + sin²η0 / (2(2N−1)) · (1 − χ_f^(2N−1))]`,
@@ -59,13 +77,7 @@ pub fn completion_time_eq23(
     rel_speed: f64,
     epsilon: f64,
 ) -> Result<f64, GuidanceError> {
-    finite("navigation gain N", gain)?;
-    if gain <= 1.0 {
-        return Err(GuidanceError::GainTooLow { gain, lower: 1.0 });
-    }
-    positive("initial tangent length R(0)", r0)?;
-    positive("relative speed", rel_speed)?;
-    let s = check_eta0_eps(eta0, epsilon)?;
+    let s = check_completion_inputs(gain, eta0, r0, rel_speed, epsilon)?;
     Ok(eq23_unchecked(gain, s, r0 / rel_speed, epsilon))
 }
 
@@ -110,14 +122,8 @@ pub fn completion_time_exact(
     expanded_radius: f64,
     epsilon: f64,
 ) -> Result<ExactCompletion, GuidanceError> {
-    finite("navigation gain N", gain)?;
-    if gain <= 1.0 {
-        return Err(GuidanceError::GainTooLow { gain, lower: 1.0 });
-    }
-    positive("initial tangent length L0", l0)?;
-    positive("relative speed", rel_speed)?;
+    check_completion_inputs(gain, eta0, l0, rel_speed, epsilon)?;
     positive("expanded radius R_p", expanded_radius)?;
-    check_eta0_eps(eta0, epsilon)?;
 
     let k = gain - 1.0;
     let rp = expanded_radius;
