@@ -1,0 +1,298 @@
+//! The ECS components a user spawns (UAVs, obstacles) and reads back
+//! (motion, guidance state). SI units and radians; vectors are glam `DVec3`.
+
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+
+use crate::guidance::{GuidanceError, ManeuverStatus, Side, UavRates};
+
+/// How a UAV picks its navigation gain N when a manoeuvre starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GainPolicy {
+    /// Always this N (must be > 2).
+    Fixed(f64),
+    /// `N = N_min + fraction (N_max − N_min)` from the gain bounds of the
+    /// encounter at the start of the manoeuvre ([`crate::guidance::gain_bounds`]:
+    /// N_min from the completion time, N_max from the maximum overload), with
+    /// `fraction` in [0, 1]. When the bounds are infeasible (N_max <= N_min)
+    /// N_min is used and the command may saturate; when N_max is unbounded,
+    /// `N_min + fraction · 10 N_min`.
+    FromBounds {
+        /// Where in [N_min, N_max] to sit.
+        fraction: f64,
+    },
+}
+
+impl Default for GainPolicy {
+    fn default() -> Self {
+        GainPolicy::FromBounds { fraction: 0.5 }
+    }
+}
+
+/// A UAV's fixed properties.
+#[derive(Component, Debug, Clone, PartialEq)]
+#[require(Motion, Guidance, Neighbors)]
+pub struct Uav {
+    /// Radius r_uav, m (added to every obstacle's radius: R_p = r_obs + r_uav).
+    pub radius: f64,
+    /// Maximum normal overload, g.
+    pub max_overload: f64,
+    /// Navigation-gain policy.
+    pub gain: GainPolicy,
+    /// Goal waypoint, m; `None`: hold course after each manoeuvre.
+    pub goal: Option<DVec3>,
+    /// Lowest allowed speed, m/s.
+    pub min_speed: f64,
+    /// Highest allowed speed, m/s.
+    pub max_speed: f64,
+}
+
+impl Uav {
+    /// A UAV of radius `radius` (m) and maximum overload `max_overload` (g),
+    /// the default gain policy, no goal and no speed limits beyond (0, ∞).
+    pub fn new(radius: f64, max_overload: f64) -> Self {
+        Self {
+            radius,
+            max_overload,
+            gain: GainPolicy::default(),
+            goal: None,
+            min_speed: f64::MIN_POSITIVE,
+            max_speed: f64::INFINITY,
+        }
+    }
+
+    /// With a gain policy.
+    pub fn with_gain(mut self, gain: GainPolicy) -> Self {
+        self.gain = gain;
+        self
+    }
+
+    /// With a goal waypoint.
+    pub fn with_goal(mut self, goal: DVec3) -> Self {
+        self.goal = Some(goal);
+        self
+    }
+
+    /// With speed limits, m/s.
+    pub fn with_speed_limits(mut self, min_speed: f64, max_speed: f64) -> Self {
+        self.min_speed = min_speed;
+        self.max_speed = max_speed;
+        self
+    }
+}
+
+/// A UAV's flight state: speed (m/s), heading ψ (rad, from +X toward +Y) and
+/// flight-path angle φ (rad). The guidance integrates it every step.
+#[derive(Component, Debug, Clone, Copy, PartialEq)]
+pub struct Flight {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Heading ψ, rad.
+    pub heading: f64,
+    /// Flight-path angle φ, rad.
+    pub flight_path: f64,
+}
+
+impl Flight {
+    /// Velocity vector, m/s.
+    pub fn velocity(&self) -> DVec3 {
+        crate::sim::convert::to_glam(&crate::guidance::geometry::velocity_from_angles(
+            self.speed,
+            self.heading,
+            self.flight_path,
+        ))
+    }
+}
+
+/// Position and velocity of any body (UAV or obstacle), m and m/s. Set it
+/// when spawning; afterwards the plugin writes it back from rapier after
+/// every step.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
+pub struct Motion {
+    /// Position (centre), m.
+    pub position: DVec3,
+    /// Velocity, m/s.
+    pub velocity: DVec3,
+}
+
+/// How an obstacle moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ObstaclePath {
+    /// Constant velocity, m/s (zero: still).
+    Constant(DVec3),
+    /// Through `points` (m) in order at `speed` (m/s); with `cyclic` it
+    /// starts over at the first point, else it stops at the last one.
+    Waypoints {
+        /// The waypoints, m.
+        points: Vec<DVec3>,
+        /// Speed along the path, m/s.
+        speed: f64,
+        /// Loop back to the first waypoint.
+        cyclic: bool,
+    },
+}
+
+/// An obstacle: a sphere of radius `radius` (m) moving along `path`.
+#[derive(Component, Debug, Clone, PartialEq)]
+#[require(Motion)]
+pub struct Obstacle {
+    /// Radius r_obs, m.
+    pub radius: f64,
+    /// Its motion.
+    pub path: ObstaclePath,
+    /// Index of the waypoint it is heading for.
+    pub next_waypoint: usize,
+}
+
+impl Obstacle {
+    /// A still obstacle.
+    pub fn still(radius: f64) -> Self {
+        Self::moving(radius, DVec3::ZERO)
+    }
+
+    /// An obstacle with constant velocity (m/s).
+    pub fn moving(radius: f64, velocity: DVec3) -> Self {
+        Self {
+            radius,
+            path: ObstaclePath::Constant(velocity),
+            next_waypoint: 0,
+        }
+    }
+
+    /// An obstacle following waypoints.
+    pub fn waypoints(radius: f64, points: Vec<DVec3>, speed: f64, cyclic: bool) -> Self {
+        Self {
+            radius,
+            path: ObstaclePath::Waypoints {
+                points,
+                speed,
+                cyclic,
+            },
+            next_waypoint: 0,
+        }
+    }
+}
+
+/// What a UAV's guidance is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Mode {
+    /// No threat, no goal to turn to: holding course, or flying straight at
+    /// its goal.
+    #[default]
+    Cruise,
+    /// A manoeuvre against `Guidance::threat` is under way.
+    Avoiding,
+    /// After a manoeuvre: turning back toward the goal.
+    Resuming,
+    /// Reached its goal (within [`super::SimConfig::goal_tolerance`]); it has
+    /// left the scene: its rapier body is removed and others no longer see it.
+    Arrived,
+}
+
+/// A UAV's guidance state, written by the plugin every step.
+#[derive(Component, Debug, Clone, PartialEq, Default)]
+pub struct Guidance {
+    /// Current mode.
+    pub mode: Mode,
+    /// The threat being avoided (`Avoiding` only).
+    pub threat: Option<Entity>,
+    /// The tangent chosen against it (plane and side).
+    pub side: Option<Side>,
+    /// Status of the manoeuvre.
+    pub status: Option<ManeuverStatus>,
+    /// Navigation gain N of the current manoeuvre.
+    pub gain: Option<f64>,
+    /// Avoidance-vector angle θ, rad.
+    pub theta: Option<f64>,
+    /// η = θ − (relative heading or flight-path angle), rad.
+    pub eta: Option<f64>,
+    /// Rates commanded this step.
+    pub rates: UavRates,
+    /// Normal overload commanded this step, g.
+    pub overload: f64,
+    /// The command hit the overload limit this step.
+    pub saturated: bool,
+    /// The current manoeuvre has converged (|η| reached the tolerance).
+    pub converged: bool,
+    /// Manoeuvres started so far.
+    pub maneuvers: u32,
+    /// The last guidance error (the UAV then holds course for that step).
+    pub error: Option<GuidanceError>,
+    /// Events of this step, moved into [`super::SimLog`] after guidance.
+    pub(crate) events: Vec<super::SimEventKind>,
+}
+
+/// One body a UAV sensed this step (read from rapier's broad-phase BVH).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Neighbor {
+    /// Its entity.
+    pub entity: Entity,
+    /// Its centre, m.
+    pub position: DVec3,
+    /// Its velocity, m/s.
+    pub velocity: DVec3,
+    /// Its radius, m.
+    pub radius: f64,
+    /// It is another UAV.
+    pub is_uav: bool,
+}
+
+/// The bodies a UAV sensed this step, filled by the sense systems.
+#[derive(Component, Debug, Clone, PartialEq, Default)]
+pub struct Neighbors(pub Vec<Neighbor>);
+
+/// The rapier handles of a body (added by the plugin).
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PhysicsHandle {
+    /// The kinematic rigid body.
+    pub body: rapier3d_f64::prelude::RigidBodyHandle,
+    /// Its ball collider.
+    pub collider: rapier3d_f64::prelude::ColliderHandle,
+}
+
+/// A UAV with everything it needs.
+#[derive(Bundle, Debug, Clone)]
+pub struct UavBundle {
+    /// Properties.
+    pub uav: Uav,
+    /// Flight state.
+    pub flight: Flight,
+    /// Position (velocity follows from `flight`).
+    pub motion: Motion,
+}
+
+impl UavBundle {
+    /// A UAV at `position` with the given flight state.
+    pub fn new(uav: Uav, position: DVec3, flight: Flight) -> Self {
+        Self {
+            uav,
+            motion: Motion {
+                position,
+                velocity: flight.velocity(),
+            },
+            flight,
+        }
+    }
+}
+
+/// An obstacle with its initial position.
+#[derive(Bundle, Debug, Clone)]
+pub struct ObstacleBundle {
+    /// Properties.
+    pub obstacle: Obstacle,
+    /// Initial position (the velocity follows from the path).
+    pub motion: Motion,
+}
+
+impl ObstacleBundle {
+    /// An obstacle at `position`.
+    pub fn new(obstacle: Obstacle, position: DVec3) -> Self {
+        Self {
+            obstacle,
+            motion: Motion {
+                position,
+                velocity: DVec3::ZERO,
+            },
+        }
+    }
+}

@@ -1,0 +1,401 @@
+//! Sensing and guidance for every UAV, every step.
+//!
+//! # Threat selection
+//!
+//! Every step, for every UAV, each sensed body (obstacle or other UAV, with
+//! R_p = its radius + the UAV's) goes through the guidance core's cone check
+//! with the look-ahead [`SimConfig::horizon`]. The bodies it predicts a
+//! collision with (exact 3-D test, closest approach within the horizon) are
+//! the *threats*; the most imminent is the one with the smallest time to
+//! closest approach (ties: lower entity index).
+//!
+//! * With no manoeuvre under way, the most imminent threat starts one.
+//! * A manoeuvre stays latched on its threat, plane and side until it ends
+//!   (the tangent point is passed, [`crate::guidance::maneuver`]) or its
+//!   threat is no longer sensed — even while the velocity sits on the cone's
+//!   edge, where the cone test itself flickers.
+//! * It is replaced when another threat is predicted whose closest approach
+//!   comes before the current threat's: the most imminent threat always
+//!   drives the UAV.
+//! * Several threats at once: when a manoeuvre starts, the tangent options
+//!   are tried in order of needed change (ties by [`Side::PRIORITY`]); the
+//!   first whose resulting velocity is outside the cone (within the
+//!   horizon) of every other sensed body wins; if none is, the smallest
+//!   change wins.
+//!
+//! What is guaranteed: against one threat at a time, everything the guidance
+//! core guarantees (N inside its bounds: the pass stays outside R_p, no
+//! saturation), for constant-velocity threats seen early enough. What is
+//! not: with several threats whose manoeuvres conflict, or threats that
+//! appear inside the completion-time horizon, or other UAVs that manoeuvre
+//! themselves (each treats the others as constant-velocity bodies), the law
+//! is a heuristic — the verifier, not this module, says what happened.
+//!
+//! Symmetric head-on encounters between UAVs resolve by the tie rule: both
+//! see the same needed change left and right, both pick right, and they
+//! separate; no deadlock and no mirrored turns into each other.
+
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use nalgebra::Vector3;
+use rapier3d_f64::prelude::*;
+
+use super::components::{Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
+use super::convert::to_na;
+use super::{GainPolicy, Physics, SimConfig, SimEventKind};
+use crate::guidance::{
+    ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
+    OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
+    collision_cone_check, gain_bounds, maneuver_step, plane_decomposition, resume_command,
+};
+
+/// Fills each UAV's [`Neighbors`] from rapier's broad-phase BVH: the
+/// colliders whose BVH box meets the cube of half-side
+/// [`SimConfig::sensing_range`] around the UAV and whose centre lies within
+/// that range, itself excluded. Runs in parallel over UAVs.
+pub fn sense_neighbors(
+    physics: Res<Physics>,
+    cfg: Res<SimConfig>,
+    mut q: Query<(Entity, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
+) {
+    let range = cfg.sensing_range;
+    let world = &physics.world;
+    q.par_iter_mut().for_each(|(me, motion, g, mut neighbors)| {
+        neighbors.0.clear();
+        if g.mode == Mode::Arrived {
+            return;
+        }
+        let p = motion.position;
+        let aabb = Aabb::new(p - DVec3::splat(range), p + DVec3::splat(range));
+        for (_, co) in world.intersect_aabb_conservative(aabb, QueryFilter::default()) {
+            let (entity, is_uav) = Physics::entity_of(co);
+            if entity == me {
+                continue;
+            }
+            let Some(body) = co.parent().and_then(|b| world.bodies.get(b)) else {
+                continue;
+            };
+            let position = body.translation();
+            if (position - p).length_squared() > range * range {
+                continue;
+            }
+            let radius = co.shape().as_ball().map_or(0.0, |b| b.radius);
+            neighbors.0.push(Neighbor {
+                entity,
+                position,
+                velocity: body.linvel(),
+                radius,
+                is_uav,
+            });
+        }
+    });
+}
+
+/// Runs [`guide_one`] for every UAV, in parallel. Each UAV reads only its own
+/// components and the step's snapshot in [`Neighbors`], and writes only its
+/// own [`Guidance`], so the result is the same whatever the thread count.
+pub fn guide_uavs(
+    cfg: Res<SimConfig>,
+    mut q: Query<(&Uav, &Flight, &Motion, &Neighbors, &mut Guidance)>,
+) {
+    let cfg = &*cfg;
+    q.par_iter_mut()
+        .for_each(|(uav, flight, motion, neighbors, mut g)| {
+            guide_one(uav, flight, motion, &neighbors.0, &mut g, cfg);
+        });
+}
+
+fn obstacle_of(n: &Neighbor) -> ObstacleState {
+    ObstacleState::moving(to_na(n.position), to_na(n.velocity))
+}
+
+/// One evaluated threat.
+struct Threat {
+    index: usize,
+    t_ca: f64,
+    geom: PlaneDecomposition,
+    check: ConeCheck,
+}
+
+/// The guidance of one UAV for one step (see the module documentation):
+/// threat selection, the manoeuvre's PN command, or the turn back to the
+/// goal. Writes the command and the state into `g`; never panics on bad
+/// numbers (errors are recorded in `g.error` and the UAV holds course).
+pub fn guide_one(
+    uav: &Uav,
+    flight: &Flight,
+    motion: &Motion,
+    neighbors: &[Neighbor],
+    g: &mut Guidance,
+    cfg: &SimConfig,
+) {
+    g.rates = Default::default();
+    g.overload = 0.0;
+    g.saturated = false;
+    g.theta = None;
+    g.eta = None;
+    g.status = None;
+    g.error = None;
+    if g.mode == Mode::Arrived {
+        return;
+    }
+    if let Some(goal) = uav.goal
+        && (goal - motion.position).length() <= cfg.goal_tolerance
+    {
+        end_maneuver(g);
+        g.mode = Mode::Arrived;
+        g.events.push(SimEventKind::GoalReached);
+        return;
+    }
+    let state = UavState::new(
+        to_na(motion.position),
+        flight.speed,
+        flight.heading,
+        flight.flight_path,
+    );
+    let limit = OverloadLimit::new(uav.max_overload).with_gravity(cfg.gravity);
+
+    // Evaluate every neighbour: the most imminent predicted threat, and the
+    // current threat's geometry.
+    let mut best: Option<Threat> = None;
+    let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
+    for (i, n) in neighbors.iter().enumerate() {
+        let geom = match plane_decomposition(&state, &obstacle_of(n), n.radius + uav.radius) {
+            Ok(geom) => geom,
+            Err(GuidanceError::InsideExpandedRadius { .. }) => {
+                g.events
+                    .push(SimEventKind::InsideExpandedRadius { other: n.entity });
+                continue;
+            }
+            Err(e) => {
+                g.error = Some(e);
+                continue;
+            }
+        };
+        let check = match collision_cone_check(&geom, cfg.horizon) {
+            Ok(c) => c,
+            Err(e) => {
+                g.error = Some(e);
+                continue;
+            }
+        };
+        if g.threat == Some(n.entity) {
+            current = Some((i, geom, check));
+        }
+        if check.collision_predicted {
+            let t_ca = check.time_to_closest_approach.unwrap_or(f64::INFINITY);
+            let better = best.as_ref().is_none_or(|b| {
+                t_ca < b.t_ca
+                    || (t_ca == b.t_ca && n.entity.to_bits() < neighbors[b.index].entity.to_bits())
+            });
+            if better {
+                best = Some(Threat {
+                    index: i,
+                    t_ca,
+                    geom,
+                    check,
+                });
+            }
+        }
+    }
+
+    // The current manoeuvre: still under way?
+    if g.mode == Mode::Avoiding && current.is_none() {
+        end_maneuver(g);
+    }
+    let current_tca = current
+        .as_ref()
+        .and_then(|(_, _, c)| c.time_to_closest_approach)
+        .unwrap_or(f64::INFINITY);
+
+    // Start, or replace by a more imminent threat.
+    if let Some(b) = best.as_ref() {
+        let other = neighbors[b.index].entity;
+        let start = g.mode != Mode::Avoiding || (g.threat != Some(other) && b.t_ca < current_tca);
+        if start {
+            let side = choose_side(&state, b, neighbors, uav.radius, cfg.horizon);
+            let av = avoidance_vector(&b.geom, side);
+            let gain = match &av {
+                Ok(av) => gain_for(uav.gain, &state, &b.geom, av, &limit, cfg),
+                Err(_) => GAIN_LOWER_BOUND + 1.0,
+            };
+            let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
+            if let Some(old) = replaced {
+                g.events.push(SimEventKind::ManeuverEnded { threat: old });
+            }
+            g.mode = Mode::Avoiding;
+            g.threat = Some(other);
+            g.side = Some(side);
+            g.gain = Some(gain);
+            g.converged = false;
+            g.maneuvers += 1;
+            g.events.push(SimEventKind::ManeuverStarted {
+                threat: other,
+                side,
+                gain,
+                eta0: av.as_ref().map_or(0.0, |a| a.eta.abs()),
+                replaced,
+            });
+            current = Some((b.index, b.geom, b.check));
+        }
+    }
+
+    if g.mode == Mode::Avoiding
+        && let (Some((_, geom, _)), Some(side), Some(gain)) = (current.as_ref(), g.side, g.gain)
+    {
+        let mcfg = ManeuverConfig {
+            gain,
+            limit,
+            convergence_tolerance: cfg.convergence_tolerance,
+        };
+        match maneuver_step(&state, geom, side, &mcfg, cfg.dt) {
+            Ok(step) if step.status == ManeuverStatus::Passed => {
+                end_maneuver(g);
+            }
+            Ok(step) => {
+                g.status = Some(step.status);
+                g.theta = step.avoidance.map(|a| a.theta);
+                g.eta = step.avoidance.map(|a| a.eta);
+                if let Some(c) = step.command {
+                    g.rates = c.rates;
+                    g.overload = c.overload;
+                    g.saturated = c.saturated;
+                }
+                if !g.converged
+                    && matches!(
+                        step.status,
+                        ManeuverStatus::Tracking | ManeuverStatus::Clear
+                    )
+                {
+                    g.converged = true;
+                    if let Some(t) = g.threat {
+                        g.events.push(SimEventKind::Converged { threat: t });
+                    }
+                }
+                return;
+            }
+            Err(e) => {
+                g.error = Some(e);
+                return;
+            }
+        }
+    }
+
+    // No manoeuvre: turn toward the goal, or hold course.
+    if let Some(goal) = uav.goal {
+        match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
+            Ok(c) => {
+                g.rates = c.rates;
+                g.overload = c.overload;
+                g.saturated = c.saturated;
+                if g.mode == Mode::Resuming && c.angle_to_goal <= cfg.convergence_tolerance {
+                    g.mode = Mode::Cruise;
+                }
+            }
+            Err(e) => g.error = Some(e),
+        }
+    } else if g.mode == Mode::Resuming {
+        g.mode = Mode::Cruise;
+    }
+}
+
+fn end_maneuver(g: &mut Guidance) {
+    if g.mode == Mode::Avoiding
+        && let Some(t) = g.threat
+    {
+        g.events.push(SimEventKind::ManeuverEnded { threat: t });
+    }
+    g.mode = Mode::Resuming;
+    g.threat = None;
+    g.side = None;
+    g.gain = None;
+}
+
+/// The gain of a new manoeuvre under `policy` (see [`GainPolicy`]). When the
+/// bounds cannot be computed (for example η0 already below the completion
+/// threshold), N = 3.
+fn gain_for(
+    policy: GainPolicy,
+    state: &UavState,
+    geom: &PlaneDecomposition,
+    av: &crate::guidance::AvoidanceVector,
+    limit: &OverloadLimit,
+    cfg: &SimConfig,
+) -> f64 {
+    match policy {
+        GainPolicy::Fixed(n) => n,
+        GainPolicy::FromBounds { fraction } => {
+            match gain_bounds(state, geom, av, limit, cfg.convergence_tolerance.sin()) {
+                Ok(b) => {
+                    // strictly above the lower bound
+                    let lo = b.n_min.n_min * (1.0 + 1e-6);
+                    let hi = b.n_max.unwrap_or(lo * 11.0);
+                    if hi > lo {
+                        lo + fraction * (hi - lo)
+                    } else {
+                        lo
+                    }
+                }
+                Err(_) => GAIN_LOWER_BOUND + 1.0,
+            }
+        }
+    }
+}
+
+/// The relative velocity after turning onto `side`'s tangent, m/s.
+fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vector3<f64> {
+    match side.plane() {
+        Plane::Horizontal => {
+            let h = geom.rel_horizontal_speed;
+            Vector3::new(h * theta.cos(), h * theta.sin(), geom.rel_velocity.z)
+        }
+        Plane::Vertical => {
+            let (sh, ch) = geom.rel_heading.sin_cos();
+            let v = geom.rel_speed;
+            Vector3::new(v * theta.cos() * ch, v * theta.cos() * sh, v * theta.sin())
+        }
+    }
+}
+
+/// The tangent for a new manoeuvre against `threat`: options in order of
+/// needed change (ties by priority); the first whose resulting UAV velocity
+/// is outside the cone of every other predicted threat, else the first.
+fn choose_side(
+    state: &UavState,
+    threat: &Threat,
+    neighbors: &[Neighbor],
+    uav_radius: f64,
+    horizon: f64,
+) -> Side {
+    let mut options: Vec<_> = threat.check.options.iter().flatten().copied().collect();
+    // stable sort keeps the priority order among equal changes
+    options.sort_by(|a, b| {
+        let (x, y) = (a.change.abs(), b.change.abs());
+        if (x - y).abs() <= crate::guidance::cone::TIE_TOLERANCE {
+            std::cmp::Ordering::Equal
+        } else {
+            x.total_cmp(&y)
+        }
+    });
+    let Some(first) = options.first() else {
+        return Side::Right;
+    };
+    let w = to_na(neighbors[threat.index].velocity);
+    for opt in &options {
+        let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
+        let Ok(hyp) = UavState::from_velocity(state.position, v_uav) else {
+            continue;
+        };
+        let conflict = neighbors.iter().enumerate().any(|(i, n)| {
+            i != threat.index
+                && plane_decomposition(&hyp, &obstacle_of(n), n.radius + uav_radius)
+                    .ok()
+                    .and_then(|g| collision_cone_check(&g, horizon).ok())
+                    .is_some_and(|c| c.collision_predicted)
+        });
+        if !conflict {
+            return opt.side;
+        }
+    }
+    first.side
+}

@@ -1,0 +1,356 @@
+//! The flight-scene plugin: bevy_ecs systems that drive many UAVs as
+//! kinematic rapier bodies past moving obstacles and each other, every fixed
+//! step, with the guidance core's cone check and PN law.
+//!
+//! # Use
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use glam::DVec3;
+//! use pn_avoid::sim::*;
+//!
+//! let mut world = World::new();
+//! let mut schedule = Schedule::default();
+//! install(&mut world, &mut schedule, SimConfig { dt: 0.01, ..Default::default() }).unwrap();
+//! world.spawn(UavBundle::new(
+//!     Uav::new(5.0, 5.0).with_goal(DVec3::new(4_000.0, 0.0, 0.0)),
+//!     DVec3::ZERO,
+//!     Flight { speed: 100.0, heading: 0.0, flight_path: 0.0 },
+//! ));
+//! world.spawn(ObstacleBundle::new(Obstacle::still(100.0), DVec3::new(2_000.0, 10.0, 0.0)));
+//! for _ in 0..100 {
+//!     schedule.run(&mut world);
+//! }
+//! let log = world.resource::<SimLog>();
+//! assert!(log.events.iter().any(|e| matches!(e.kind, SimEventKind::ManeuverStarted { .. })));
+//! ```
+//!
+//! # What runs each step, in order ([`SimSystems`])
+//!
+//! 1. `Sync`: rapier bodies for newly spawned UAVs and obstacles (a
+//!    kinematic, velocity-based body with a ball collider each), removal for
+//!    despawned ones and for UAVs that reached their goal.
+//! 2. `Sense`: each UAV's [`Neighbors`] from rapier's broad-phase BVH — the
+//!    colliders whose BVH box meets the cube of half-side
+//!    [`SimConfig::sensing_range`] around it, kept if their centre is within
+//!    that range. Never an all-pairs loop.
+//! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), threat selection,
+//!    the cone check and the PN command ([`guide`]).
+//! 4. `Actuate`: the commanded rates integrate each UAV's [`Flight`] over dt
+//!    (speed clamped to its limits), and its body's velocity is set to the
+//!    mean of the old and new velocity, so that rapier's position update is
+//!    the trapezoidal step of [`crate::guidance::integrate`]; obstacles get
+//!    their path's velocity.
+//! 5. `Step`: the rapier pipeline step (zero gravity, dt from [`SimConfig`]).
+//! 6. `Writeback`: positions from rapier into [`Motion`]; each UAV body's
+//!    velocity is reset to its actual current velocity, which is what the
+//!    others sense next step.
+//! 7. `Record`: this step's events into [`SimLog`], the clock advances.
+//!
+//! UAVs are **velocity-based** kinematic bodies: rapier then integrates
+//! positions itself, knows every body's velocity (which sensing reads and
+//! the verifier will use), and no position has to be predicted outside the
+//! engine. A user's own systems can run before `Sense` (to change goals or
+//! spawn bodies) or after `Writeback` (to read the new state).
+
+mod components;
+pub mod convert;
+pub mod guide;
+mod physics;
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::ScheduleLabel;
+use thiserror::Error;
+
+pub use components::*;
+pub use physics::Physics;
+
+use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRAVITY, Side};
+
+/// The plugin's system sets, run in this order every step.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SimSystems {
+    /// Create and remove rapier bodies.
+    Sync,
+    /// Fill each UAV's [`Neighbors`] from the BVH.
+    Sense,
+    /// Threat selection and PN guidance, in parallel.
+    Guide,
+    /// Integrate flight states, set body velocities.
+    Actuate,
+    /// The rapier step.
+    Step,
+    /// Positions back from rapier.
+    Writeback,
+    /// Events into [`SimLog`], clock.
+    Record,
+}
+
+/// A schedule label for users who want a dedicated schedule
+/// (`Schedule::new(PnAvoidSchedule)`); any schedule works.
+#[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct PnAvoidSchedule;
+
+/// Scene-wide settings (a resource). SI units and radians.
+#[derive(Resource, Debug, Clone, PartialEq)]
+pub struct SimConfig {
+    /// Fixed time step, s (default 0.01).
+    pub dt: f64,
+    /// Gravity for overloads, m/s² (default standard gravity; no body is
+    /// pulled by it: the rapier world has zero gravity).
+    pub gravity: f64,
+    /// Sensing range, m (default 5 000): bodies farther than this are not
+    /// seen.
+    pub sensing_range: f64,
+    /// Look-ahead horizon on the time to closest approach, s (default 60).
+    pub horizon: f64,
+    /// |η| below which a manoeuvre counts as converged, rad (default 0.1°).
+    pub convergence_tolerance: f64,
+    /// Time constant of the turn back toward the goal, s (default 5).
+    pub resume_time_constant: f64,
+    /// Distance at which a goal counts as reached, m (default 10).
+    pub goal_tolerance: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.01,
+            gravity: STANDARD_GRAVITY,
+            sensing_range: 5_000.0,
+            horizon: 60.0,
+            convergence_tolerance: DEFAULT_CONVERGENCE_TOLERANCE,
+            resume_time_constant: 5.0,
+            goal_tolerance: 10.0,
+        }
+    }
+}
+
+/// Why a configuration or a spawned entity was rejected.
+#[derive(Debug, Clone, PartialEq, Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A setting or component field was non-finite or out of range.
+    #[error("{what} = {value} is invalid: {expected}")]
+    Invalid {
+        /// Which field.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it must be.
+        expected: &'static str,
+    },
+    /// A UAV entity has no [`Flight`] component.
+    #[error("UAV entity has no Flight component")]
+    MissingFlight,
+}
+
+fn check(what: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SimError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(SimError::Invalid {
+            what,
+            value,
+            expected,
+        })
+    }
+}
+
+impl SimConfig {
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        check("dt", self.dt, self.dt > 0.0, "> 0 s")?;
+        check("gravity", self.gravity, self.gravity > 0.0, "> 0 m/s²")?;
+        check(
+            "sensing_range",
+            self.sensing_range,
+            self.sensing_range > 0.0,
+            "> 0 m",
+        )?;
+        if !(self.horizon > 0.0) {
+            return Err(SimError::Invalid {
+                what: "horizon",
+                value: self.horizon,
+                expected: "> 0 s (may be infinite)",
+            });
+        }
+        check(
+            "convergence_tolerance",
+            self.convergence_tolerance,
+            self.convergence_tolerance > 0.0 && self.convergence_tolerance < 0.5,
+            "in (0, 0.5) rad",
+        )?;
+        check(
+            "resume_time_constant",
+            self.resume_time_constant,
+            self.resume_time_constant > 0.0,
+            "> 0 s",
+        )?;
+        check(
+            "goal_tolerance",
+            self.goal_tolerance,
+            self.goal_tolerance > 0.0,
+            "> 0 m",
+        )?;
+        Ok(())
+    }
+}
+
+/// Simulation time (a resource): the step about to run and its start time.
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Default)]
+pub struct SimClock {
+    /// Steps completed.
+    pub step: u64,
+    /// Time of the current state, s.
+    pub time: f64,
+}
+
+/// What happened to a UAV.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimEventKind {
+    /// A manoeuvre started against `threat`.
+    ManeuverStarted {
+        /// The threat.
+        threat: Entity,
+        /// The tangent chosen.
+        side: Side,
+        /// The gain N.
+        gain: f64,
+        /// |η0|, rad.
+        eta0: f64,
+        /// It replaced a manoeuvre against this other threat.
+        replaced: Option<Entity>,
+    },
+    /// |η| fell to the convergence tolerance for the first time.
+    Converged {
+        /// The threat.
+        threat: Entity,
+    },
+    /// The manoeuvre ended (the tangent point was passed, the threat was no
+    /// longer sensed, or it was replaced).
+    ManeuverEnded {
+        /// The threat.
+        threat: Entity,
+    },
+    /// The UAV reached its goal.
+    GoalReached,
+    /// The UAV is inside another body's expanded radius (the verifier
+    /// judges collisions; this is the guidance's own observation).
+    InsideExpandedRadius {
+        /// The other body.
+        other: Entity,
+    },
+    /// A guidance computation failed; the UAV held course this step.
+    Error(GuidanceError),
+    /// A spawned entity was rejected (no body was created for it).
+    Rejected(SimError),
+}
+
+/// One event.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimEvent {
+    /// Step at which it happened.
+    pub step: u64,
+    /// Time, s.
+    pub time: f64,
+    /// The UAV (or rejected entity).
+    pub entity: Entity,
+    /// What happened.
+    pub kind: SimEventKind,
+}
+
+/// Everything that happened, in step order and, within a step, in entity
+/// order (a resource). Users may clear it.
+#[derive(Resource, Debug, Clone, PartialEq, Default)]
+pub struct SimLog {
+    /// The events.
+    pub events: Vec<SimEvent>,
+}
+
+/// Installs the plugin: inserts the resources ([`SimConfig`], [`SimClock`],
+/// [`SimLog`], [`Physics`]) into `world` and adds the systems, in the
+/// [`SimSystems`] sets, to `schedule`. Run the schedule once per fixed step.
+///
+/// Also makes sure bevy's `ComputeTaskPool` exists, so that `par_iter_mut`
+/// works under any executor (with one thread it runs serially).
+pub fn install(
+    world: &mut World,
+    schedule: &mut Schedule,
+    config: SimConfig,
+) -> Result<(), SimError> {
+    config.validate()?;
+    bevy_tasks::ComputeTaskPool::get_or_init(bevy_tasks::TaskPool::default);
+    world.insert_resource(Physics::new(config.dt));
+    world.insert_resource(config);
+    world.insert_resource(SimClock::default());
+    world.insert_resource(SimLog::default());
+    schedule.configure_sets(
+        (
+            SimSystems::Sync,
+            SimSystems::Sense,
+            SimSystems::Guide,
+            SimSystems::Actuate,
+            SimSystems::Step,
+            SimSystems::Writeback,
+            SimSystems::Record,
+        )
+            .chain(),
+    );
+    schedule.add_systems((
+        (physics::remove_despawned, physics::create_bodies)
+            .chain()
+            .in_set(SimSystems::Sync),
+        guide::sense_neighbors.in_set(SimSystems::Sense),
+        guide::guide_uavs.in_set(SimSystems::Guide),
+        (physics::actuate_uavs, physics::actuate_obstacles)
+            .chain()
+            .in_set(SimSystems::Actuate),
+        physics::step_physics.in_set(SimSystems::Step),
+        physics::write_back.in_set(SimSystems::Writeback),
+        record.in_set(SimSystems::Record),
+    ));
+    Ok(())
+}
+
+/// Moves this step's events into the log (entity order) and advances the
+/// clock.
+fn record(
+    mut clock: ResMut<SimClock>,
+    mut log: ResMut<SimLog>,
+    cfg: Res<SimConfig>,
+    mut q: Query<(Entity, &mut Guidance)>,
+) {
+    let start = log.events.len();
+    for (entity, mut g) in &mut q {
+        if g.events.is_empty() {
+            continue;
+        }
+        let (step, time) = (clock.step, clock.time);
+        for kind in g.events.drain(..) {
+            log.events.push(SimEvent {
+                step,
+                time,
+                entity,
+                kind,
+            });
+        }
+    }
+    log.events[start..].sort_by_key(|e| e.entity.to_bits());
+    clock.step += 1;
+    clock.time = clock.step as f64 * cfg.dt;
+}
+
+/// The plugin as a `bevy_app` plugin (feature `app`): installs into the
+/// app's `FixedUpdate` schedule.
+#[cfg(feature = "app")]
+pub struct PnAvoidPlugin(pub SimConfig);
+
+#[cfg(feature = "app")]
+impl bevy_app::Plugin for PnAvoidPlugin {
+    fn build(&self, app: &mut bevy_app::App) {
+        let mut schedule = Schedule::new(bevy_app::FixedUpdate);
+        install(app.world_mut(), &mut schedule, self.0.clone()).expect("valid SimConfig");
+        app.add_schedule(schedule);
+    }
+}

@@ -1,0 +1,390 @@
+//! The rapier side: the [`Physics`] resource and the systems that create,
+//! move, step and read back the bodies.
+
+use std::collections::HashMap;
+
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use rapier3d_f64::prelude::*;
+
+use super::components::{
+    Flight, Guidance, Mode, Motion, Obstacle, ObstaclePath, PhysicsHandle, Uav,
+};
+use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
+
+/// Bit 64 of a collider's `user_data` marks a UAV; the low 64 bits are the
+/// entity.
+const UAV_FLAG: u128 = 1 << 64;
+
+/// The rapier sets (a resource): a [`PhysicsWorld`] with zero gravity and the
+/// scene's dt, and the handles of every body by entity.
+#[derive(Resource)]
+pub struct Physics {
+    /// The rapier world. Read it freely; change bodies only through the
+    /// plugin's components.
+    pub world: PhysicsWorld,
+    handles: HashMap<Entity, PhysicsHandle>,
+}
+
+impl Physics {
+    /// An empty world stepping by `dt` seconds.
+    pub fn new(dt: f64) -> Self {
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::ZERO;
+        world.integration_parameters.dt = dt;
+        Self {
+            world,
+            handles: HashMap::new(),
+        }
+    }
+
+    /// Number of bodies.
+    pub fn len(&self) -> usize {
+        self.handles.len()
+    }
+
+    /// True when there is no body.
+    pub fn is_empty(&self) -> bool {
+        self.handles.is_empty()
+    }
+
+    /// The entity a collider belongs to, and whether it is a UAV.
+    pub fn entity_of(collider: &Collider) -> (Entity, bool) {
+        (
+            Entity::from_bits(collider.user_data as u64),
+            collider.user_data & UAV_FLAG != 0,
+        )
+    }
+
+    fn insert(
+        &mut self,
+        entity: Entity,
+        position: DVec3,
+        radius: f64,
+        is_uav: bool,
+    ) -> PhysicsHandle {
+        let body = RigidBodyBuilder::kinematic_velocity_based()
+            .translation(position)
+            .build();
+        let body = self.world.insert_body(body);
+        let user_data = entity.to_bits() as u128 | if is_uav { UAV_FLAG } else { 0 };
+        let collider = ColliderBuilder::ball(radius).user_data(user_data).build();
+        let collider = self.world.insert_collider(collider, Some(body));
+        let h = PhysicsHandle { body, collider };
+        self.handles.insert(entity, h);
+        h
+    }
+
+    fn remove(&mut self, entity: Entity) {
+        if let Some(h) = self.handles.remove(&entity) {
+            self.world.remove_body(h.body);
+        }
+    }
+}
+
+fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(), SimError> {
+    let f = flight.ok_or(SimError::MissingFlight)?;
+    let finite = |v: DVec3| v.is_finite();
+    super::check("UAV radius", uav.radius, uav.radius >= 0.0, ">= 0 m")?;
+    super::check(
+        "UAV max_overload",
+        uav.max_overload,
+        uav.max_overload > 0.0,
+        "> 0 g",
+    )?;
+    super::check("UAV speed", f.speed, f.speed > 0.0, "> 0 m/s")?;
+    super::check("UAV heading", f.heading, true, "finite")?;
+    super::check(
+        "UAV flight-path angle",
+        f.flight_path,
+        f.flight_path.abs() <= std::f64::consts::FRAC_PI_2,
+        "in [-pi/2, pi/2]",
+    )?;
+    super::check(
+        "UAV min_speed",
+        uav.min_speed,
+        uav.min_speed > 0.0,
+        "> 0 m/s",
+    )?;
+    if !(uav.max_speed >= uav.min_speed) {
+        return Err(SimError::Invalid {
+            what: "UAV max_speed",
+            value: uav.max_speed,
+            expected: ">= min_speed",
+        });
+    }
+    if !finite(motion.position) {
+        return Err(SimError::Invalid {
+            what: "UAV position",
+            value: f64::NAN,
+            expected: "finite",
+        });
+    }
+    if let Some(goal) = uav.goal
+        && !finite(goal)
+    {
+        return Err(SimError::Invalid {
+            what: "UAV goal",
+            value: f64::NAN,
+            expected: "finite",
+        });
+    }
+    match uav.gain {
+        super::GainPolicy::Fixed(n) => super::check(
+            "UAV gain N",
+            n,
+            n > crate::guidance::GAIN_LOWER_BOUND,
+            "> 2",
+        ),
+        super::GainPolicy::FromBounds { fraction } => super::check(
+            "UAV gain fraction",
+            fraction,
+            (0.0..=1.0).contains(&fraction),
+            "in [0, 1]",
+        ),
+    }
+}
+
+fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
+    super::check("obstacle radius", o.radius, o.radius > 0.0, "> 0 m")?;
+    let bad = |what| SimError::Invalid {
+        what,
+        value: f64::NAN,
+        expected: "finite",
+    };
+    if !motion.position.is_finite() {
+        return Err(bad("obstacle position"));
+    }
+    match &o.path {
+        ObstaclePath::Constant(v) if !v.is_finite() => Err(bad("obstacle velocity")),
+        ObstaclePath::Constant(_) => Ok(()),
+        ObstaclePath::Waypoints { points, speed, .. } => {
+            super::check("obstacle speed", *speed, *speed > 0.0, "> 0 m/s")?;
+            if points.is_empty() || points.iter().any(|p| !p.is_finite()) {
+                Err(bad("obstacle waypoints"))
+            } else {
+                Ok(())
+            }
+        }
+    }
+}
+
+/// Marks an entity whose components were rejected, so it is not re-checked.
+#[derive(Component)]
+pub(crate) struct Rejected;
+
+/// Creates a kinematic velocity-based body with a ball collider for every
+/// new UAV and obstacle; invalid ones are logged as
+/// [`SimEventKind::Rejected`] and skipped. Refreshes the broad phase so the
+/// new bodies are sensed in this very step.
+#[allow(clippy::type_complexity)]
+pub(crate) fn create_bodies(
+    mut commands: Commands,
+    mut physics: ResMut<Physics>,
+    clock: Res<SimClock>,
+    mut log: ResMut<SimLog>,
+    new: Query<
+        (
+            Entity,
+            &Motion,
+            Option<&Uav>,
+            Option<&Flight>,
+            Option<&Obstacle>,
+        ),
+        (
+            Without<PhysicsHandle>,
+            Without<Rejected>,
+            Or<(With<Uav>, With<Obstacle>)>,
+        ),
+    >,
+) {
+    let mut created = false;
+    for (entity, motion, uav, flight, obstacle) in &new {
+        let result = match (uav, obstacle) {
+            (Some(u), _) => validate_uav(u, flight, motion).map(|_| (u.radius, true)),
+            (None, Some(o)) => validate_obstacle(o, motion).map(|_| (o.radius, false)),
+            (None, None) => unreachable!("query filter"),
+        };
+        match result {
+            Ok((radius, is_uav)) => {
+                // A zero-radius UAV still needs a collider to be sensed.
+                let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
+                let velocity = flight.map(Flight::velocity).unwrap_or(DVec3::ZERO);
+                physics.world.bodies[h.body].set_linvel(velocity, true);
+                commands.entity(entity).insert(h);
+                created = true;
+            }
+            Err(e) => {
+                log.events.push(SimEvent {
+                    step: clock.step,
+                    time: clock.time,
+                    entity,
+                    kind: SimEventKind::Rejected(e),
+                });
+                commands.entity(entity).insert(Rejected);
+            }
+        }
+    }
+    if created {
+        physics.world.detect_collisions(&(), &());
+    }
+}
+
+/// Removes the bodies of despawned entities (and of entities whose
+/// [`PhysicsHandle`] was removed).
+pub(crate) fn remove_despawned(
+    mut physics: ResMut<Physics>,
+    mut removed: RemovedComponents<PhysicsHandle>,
+) {
+    for entity in removed.read() {
+        physics.remove(entity);
+    }
+}
+
+/// Integrates each UAV's flight state over dt with the commanded rates
+/// (speed clamped to its limits) and sets its body's velocity to the mean of
+/// the old and new velocity. UAVs that arrived leave the scene.
+pub(crate) fn actuate_uavs(
+    mut commands: Commands,
+    cfg: Res<SimConfig>,
+    mut physics: ResMut<Physics>,
+    mut q: Query<(Entity, &Uav, &mut Flight, &Guidance, &PhysicsHandle)>,
+) {
+    let dt = cfg.dt;
+    for (entity, uav, mut flight, g, h) in &mut q {
+        if g.mode == Mode::Arrived {
+            physics.remove(entity);
+            commands.entity(entity).remove::<PhysicsHandle>();
+            continue;
+        }
+        let v0 = flight.velocity();
+        let r = g.rates;
+        flight.speed = (flight.speed + r.speed_rate * dt).clamp(uav.min_speed, uav.max_speed);
+        flight.heading =
+            crate::guidance::geometry::wrap_angle(flight.heading + r.heading_rate * dt);
+        flight.flight_path = (flight.flight_path + r.flight_path_rate * dt)
+            .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+        let v1 = flight.velocity();
+        physics.world.bodies[h.body].set_linvel((v0 + v1) * 0.5, true);
+    }
+}
+
+/// Sets each obstacle's body velocity from its path.
+pub(crate) fn actuate_obstacles(
+    cfg: Res<SimConfig>,
+    mut physics: ResMut<Physics>,
+    mut q: Query<(&mut Obstacle, &Motion, &PhysicsHandle)>,
+) {
+    for (mut o, motion, h) in &mut q {
+        let v = obstacle_velocity(&mut o, motion.position, cfg.dt);
+        physics.world.bodies[h.body].set_linvel(v, true);
+    }
+}
+
+/// The velocity an obstacle flies with over the next step. A waypoint path
+/// aims at the next waypoint and lands on it exactly; waypoints reached are
+/// passed over.
+fn obstacle_velocity(o: &mut Obstacle, position: DVec3, dt: f64) -> DVec3 {
+    let next = o.next_waypoint;
+    match &o.path {
+        ObstaclePath::Constant(v) => *v,
+        ObstaclePath::Waypoints {
+            points,
+            speed,
+            cyclic,
+        } => {
+            let n = points.len();
+            let mut i = next;
+            // skip waypoints already reached (at most one full lap)
+            for _ in 0..n {
+                if i >= n {
+                    if *cyclic {
+                        i = 0;
+                    } else {
+                        break;
+                    }
+                }
+                if (points[i] - position).length() > 1e-9 {
+                    break;
+                }
+                i += 1;
+            }
+            if i >= n && !*cyclic {
+                o.next_waypoint = n;
+                return DVec3::ZERO;
+            }
+            let i = i % n;
+            o.next_waypoint = i;
+            let d = points[i] - position;
+            let dist = d.length();
+            if dist <= 1e-9 {
+                return DVec3::ZERO;
+            }
+            d / dist * speed.min(dist / dt)
+        }
+    }
+}
+
+/// The rapier step.
+pub(crate) fn step_physics(mut physics: ResMut<Physics>) {
+    physics.world.step();
+}
+
+/// Positions back from rapier into [`Motion`]; UAV bodies get their actual
+/// current velocity back (it is what the others sense).
+pub(crate) fn write_back(
+    mut physics: ResMut<Physics>,
+    mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Flight>)>,
+) {
+    for (h, mut m, flight) in &mut q {
+        let body = &mut physics.world.bodies[h.body];
+        m.position = body.translation();
+        m.velocity = match flight {
+            Some(f) => {
+                let v = f.velocity();
+                body.set_linvel(v, false);
+                v
+            }
+            None => body.linvel(),
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn waypoints_are_followed_and_landed_on() {
+        let mut o = Obstacle::waypoints(
+            1.0,
+            vec![DVec3::new(10.0, 0.0, 0.0), DVec3::new(10.0, 10.0, 0.0)],
+            4.0,
+            false,
+        );
+        let dt = 1.0;
+        let mut p = DVec3::ZERO;
+        let mut trace = vec![];
+        for _ in 0..8 {
+            let v = obstacle_velocity(&mut o, p, dt);
+            p += v * dt;
+            trace.push(p);
+        }
+        assert_eq!(trace[2], DVec3::new(10.0, 0.0, 0.0)); // 4 + 4 + 2
+        assert_eq!(trace[5], DVec3::new(10.0, 10.0, 0.0));
+        assert_eq!(trace[7], DVec3::new(10.0, 10.0, 0.0)); // stops at the end
+    }
+
+    #[test]
+    fn cyclic_waypoints_loop() {
+        let pts = vec![DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0)];
+        let mut o = Obstacle::waypoints(1.0, pts, 1.0, true);
+        let mut p = DVec3::ZERO;
+        let mut xs = vec![];
+        for _ in 0..6 {
+            p += obstacle_velocity(&mut o, p, 1.0);
+            xs.push(p.x);
+        }
+        assert_eq!(xs, vec![1.0, 2.0, 1.0, 0.0, 1.0, 2.0]);
+    }
+}
