@@ -31,10 +31,12 @@
 //!   behind. This is where θ stops being meaningful — at the tangent point L
 //!   = 0 and θ̇ ∝ 1/L, and after it the chosen tangent no longer points along
 //!   the track — so the law hands back control *before* θ is evaluated there.
-//!   In discrete time the same hand-back happens one step early, when the
-//!   tangent point is less than one step ahead (`L <= v_rel dt`): within
-//!   that step θ would become undefined, and no command held over it can do
-//!   better than the straight tangent the UAV is already on.
+//!   In discrete time the command stops one step early, when the tangent
+//!   point is less than one step ahead (`L <= v_rel dt`): within that step θ
+//!   would become undefined, and no command held over it can do better than
+//!   the straight tangent the UAV is already on. The manoeuvre still counts
+//!   as under way (so nothing else, such as the turn back to a goal, acts
+//!   at the closest approach) until the range opens.
 //!   Once passed, the manoeuvre is over; it is never resumed.
 //! * [`ManeuverStatus::Degenerate`] — the latched plane has no avoidance
 //!   vector here (horizontal plane with r <= R_p: the UAV is above or below
@@ -160,12 +162,24 @@ pub fn maneuver_step(
         }
         Err(e) => return Err(e),
     };
-    // The tangent point is reached within this step: θ is about to become
-    // undefined (L → 0, θ̇ ∝ 1/L), so control is handed back now.
-    if av.range_rate >= 0.0 || av.tangent_length <= av.rel_speed * dt {
+    if av.range_rate >= 0.0 {
         return Ok(ended);
     }
     let converged = av.eta.abs() <= cfg.convergence_tolerance;
+    // The tangent point is reached within this step: θ is about to become
+    // undefined (L → 0, θ̇ ∝ 1/L), so no command is given; the manoeuvre
+    // ends at the next step, when the range opens.
+    if av.tangent_length <= av.rel_speed * dt {
+        return Ok(ManeuverStep {
+            status: if converged {
+                ManeuverStatus::Tracking
+            } else {
+                ManeuverStatus::Converging
+            },
+            avoidance: Some(av),
+            command: None,
+        });
+    }
     // The straight line already misses (horizontal: and the velocity is on
     // or beyond the tangent): nothing left to steer. See the module docs.
     let outside = side.sign() * av.eta <= cfg.convergence_tolerance;

@@ -3,7 +3,7 @@
 //! # Threat selection
 //!
 //! Every step, for every UAV, each sensed body (obstacle or other UAV, with
-//! R_p = its radius + the UAV's) goes through the guidance core's cone check
+//! R_p = (its radius + the UAV's)(1 + [`SimConfig::margin`])) goes through the guidance core's cone check
 //! with the look-ahead [`SimConfig::horizon`]. The bodies it predicts a
 //! collision with (exact 3-D test, closest approach within the horizon) are
 //! the *threats*; the most imminent is the one with the smallest time to
@@ -15,9 +15,16 @@
 //!   threat is no longer sensed — even while the velocity sits on the cone's
 //!   edge, where the cone test itself flickers.
 //! * It is replaced when another threat is predicted whose closest approach
-//!   comes before the current threat's: the most imminent threat always
-//!   drives the UAV.
-//! * Several threats at once: when a manoeuvre starts, the tangent options
+//!   comes before the current threat's (the most imminent threat drives the
+//!   UAV), or whenever another threat is predicted while the current one is
+//!   already handled (its manoeuvre is `Tracking` or `Clear`: the straight
+//!   line is on or outside its cone). Without the second rule a UAV gliding
+//!   along one threat's tangent ignores a second, later threat until the
+//!   first is passed, and meets it too late to turn (found by the 1 000-UAV
+//!   test).
+//! * Another UAV as the threat: the pair must turn their common relative
+//!   velocity the same way, see `reciprocal_side`.
+//! * Several threats at once: when a manoeuvre against an obstacle starts, the tangent options
 //!   are tried in order of needed change (ties by [`Side::PRIORITY`]); the
 //!   first whose resulting velocity is outside the cone (within the
 //!   horizon) of every other sensed body wins; if none is, the smallest
@@ -96,12 +103,12 @@ pub fn sense_neighbors(
 /// own [`Guidance`], so the result is the same whatever the thread count.
 pub fn guide_uavs(
     cfg: Res<SimConfig>,
-    mut q: Query<(&Uav, &Flight, &Motion, &Neighbors, &mut Guidance)>,
+    mut q: Query<(Entity, &Uav, &Flight, &Motion, &Neighbors, &mut Guidance)>,
 ) {
     let cfg = &*cfg;
     q.par_iter_mut()
-        .for_each(|(uav, flight, motion, neighbors, mut g)| {
-            guide_one(uav, flight, motion, &neighbors.0, &mut g, cfg);
+        .for_each(|(me, uav, flight, motion, neighbors, mut g)| {
+            guide_one(me, uav, flight, motion, &neighbors.0, &mut g, cfg);
         });
 }
 
@@ -122,6 +129,7 @@ struct Threat {
 /// goal. Writes the command and the state into `g`; never panics on bad
 /// numbers (errors are recorded in `g.error` and the UAV holds course).
 pub fn guide_one(
+    me: Entity,
     uav: &Uav,
     flight: &Flight,
     motion: &Motion,
@@ -129,6 +137,11 @@ pub fn guide_one(
     g: &mut Guidance,
     cfg: &SimConfig,
 ) {
+    // the current manoeuvre already made its threat safe last step
+    let current_handled = matches!(
+        g.status,
+        Some(ManeuverStatus::Tracking | ManeuverStatus::Clear)
+    );
     g.rates = Default::default();
     g.overload = 0.0;
     g.saturated = false;
@@ -154,24 +167,26 @@ pub fn guide_one(
         flight.flight_path,
     );
     let limit = OverloadLimit::new(uav.max_overload).with_gravity(cfg.gravity);
+    let inflate = 1.0 + cfg.margin;
 
     // Evaluate every neighbour: the most imminent predicted threat, and the
     // current threat's geometry.
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     for (i, n) in neighbors.iter().enumerate() {
-        let geom = match plane_decomposition(&state, &obstacle_of(n), n.radius + uav.radius) {
-            Ok(geom) => geom,
-            Err(GuidanceError::InsideExpandedRadius { .. }) => {
-                g.events
-                    .push(SimEventKind::InsideExpandedRadius { other: n.entity });
-                continue;
-            }
-            Err(e) => {
-                g.error = Some(e);
-                continue;
-            }
-        };
+        let geom =
+            match plane_decomposition(&state, &obstacle_of(n), (n.radius + uav.radius) * inflate) {
+                Ok(geom) => geom,
+                Err(GuidanceError::InsideExpandedRadius { .. }) => {
+                    g.events
+                        .push(SimEventKind::InsideExpandedRadius { other: n.entity });
+                    continue;
+                }
+                Err(e) => {
+                    g.error = Some(e);
+                    continue;
+                }
+            };
         let check = match collision_cone_check(&geom, cfg.horizon) {
             Ok(c) => c,
             Err(e) => {
@@ -211,9 +226,14 @@ pub fn guide_one(
     // Start, or replace by a more imminent threat.
     if let Some(b) = best.as_ref() {
         let other = neighbors[b.index].entity;
-        let start = g.mode != Mode::Avoiding || (g.threat != Some(other) && b.t_ca < current_tca);
+        let start = g.mode != Mode::Avoiding
+            || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
         if start {
-            let side = choose_side(&state, b, neighbors, uav.radius, cfg.horizon);
+            let side = if neighbors[b.index].is_uav {
+                reciprocal_side(&b.check, me, other)
+            } else {
+                choose_side(&state, b, neighbors, uav.radius, inflate, cfg.horizon)
+            };
             let av = avoidance_vector(&b.geom, side);
             let gain = match &av {
                 Ok(av) => gain_for(uav.gain, &state, &b.geom, av, &limit, cfg),
@@ -342,6 +362,33 @@ fn gain_for(
     }
 }
 
+/// The tangent against another UAV: the smallest change, as both UAVs of
+/// the pair see the same geometry turned by 180° (v_rel and the LOS change
+/// sign), so both find the same horizontal side, or mirrored vertical sides
+/// (A's up is B's down) — and both rotate their common relative velocity
+/// the same way instead of cancelling each other. The one tie this cannot
+/// settle, up against down, goes by entity order: the lower entity climbs.
+/// The multi-threat search of [`choose_side`] is not used here: it depends
+/// on what else each UAV sees, and a pair that chooses differently cancels
+/// (found by the 1 000-UAV test: two crossing UAVs turning right and left
+/// into each other).
+fn reciprocal_side(check: &ConeCheck, me: Entity, other: Entity) -> Side {
+    let Some(best) = check.smallest_change() else {
+        return Side::Right;
+    };
+    if best.side.plane() == Plane::Vertical
+        && let (Some(up), Some(down)) = (check.option(Side::Up), check.option(Side::Down))
+        && (up.change.abs() - down.change.abs()).abs() <= crate::guidance::cone::TIE_TOLERANCE
+    {
+        return if me.to_bits() < other.to_bits() {
+            Side::Up
+        } else {
+            Side::Down
+        };
+    }
+    best.side
+}
+
 /// The relative velocity after turning onto `side`'s tangent, m/s.
 fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vector3<f64> {
     match side.plane() {
@@ -365,6 +412,7 @@ fn choose_side(
     threat: &Threat,
     neighbors: &[Neighbor],
     uav_radius: f64,
+    inflate: f64,
     horizon: f64,
 ) -> Side {
     let mut options: Vec<_> = threat.check.options.iter().flatten().copied().collect();
@@ -388,7 +436,7 @@ fn choose_side(
         };
         let conflict = neighbors.iter().enumerate().any(|(i, n)| {
             i != threat.index
-                && plane_decomposition(&hyp, &obstacle_of(n), n.radius + uav_radius)
+                && plane_decomposition(&hyp, &obstacle_of(n), (n.radius + uav_radius) * inflate)
                     .ok()
                     .and_then(|g| collision_cone_check(&g, horizon).ok())
                     .is_some_and(|c| c.collision_predicted)

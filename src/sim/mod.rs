@@ -57,6 +57,7 @@ mod components;
 pub mod convert;
 pub mod guide;
 mod physics;
+pub mod scenarios;
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::ScheduleLabel;
@@ -110,6 +111,14 @@ pub struct SimConfig {
     pub resume_time_constant: f64,
     /// Distance at which a goal counts as reached, m (default 10).
     pub goal_tolerance: f64,
+    /// Safety margin: the guidance avoids spheres of radius
+    /// `(r_obs + r_uav)(1 + margin)` (default 0.005). The PN pass is tangent
+    /// to the sphere it avoids; in discrete time it can graze it by about a
+    /// millimetre (the 1 000-UAV test saw 1.4 mm at dt = 0.05 s, 100 m/s),
+    /// which this margin absorbs while keeping the pass inside the
+    /// verifier's tangent band (1 % of the summed radii). 0 reproduces the
+    /// paper's R_p exactly.
+    pub margin: f64,
 }
 
 impl Default for SimConfig {
@@ -122,6 +131,7 @@ impl Default for SimConfig {
             convergence_tolerance: DEFAULT_CONVERGENCE_TOLERANCE,
             resume_time_constant: 5.0,
             goal_tolerance: 10.0,
+            margin: 0.005,
         }
     }
 }
@@ -168,7 +178,7 @@ impl SimConfig {
             self.sensing_range > 0.0,
             "> 0 m",
         )?;
-        if !(self.horizon > 0.0) {
+        if self.horizon.is_nan() || self.horizon <= 0.0 {
             return Err(SimError::Invalid {
                 what: "horizon",
                 value: self.horizon,
@@ -192,6 +202,12 @@ impl SimConfig {
             self.goal_tolerance,
             self.goal_tolerance > 0.0,
             "> 0 m",
+        )?;
+        check(
+            "margin",
+            self.margin,
+            (0.0..1.0).contains(&self.margin),
+            "in [0, 1)",
         )?;
         Ok(())
     }

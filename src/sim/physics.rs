@@ -106,7 +106,7 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
         uav.min_speed > 0.0,
         "> 0 m/s",
     )?;
-    if !(uav.max_speed >= uav.min_speed) {
+    if uav.max_speed.is_nan() || uav.max_speed < uav.min_speed {
         return Err(SimError::Invalid {
             what: "UAV max_speed",
             value: uav.max_speed,
