@@ -280,6 +280,29 @@ pub fn collision_cone_check(
     })
 }
 
+/// The verdict of [`collision_cone_check`] (`collision_predicted`: closing,
+/// `angle(v_rel, LOS) < asin(R_p/ρ)` and the closest approach within
+/// `horizon`) from the LOS vector (obstacle − UAV, m) and the relative
+/// velocity (UAV − obstacle, m/s) alone, without trigonometry: closing is
+/// `LOS·v > 0`, the cone test is `|LOS × v|² / |v|² < R_p²` (the
+/// straight-line miss distance is ρ sin(angle)), the horizon test is
+/// `LOS·v / |v|² <= horizon`. A cheap filter for many candidates; the unit
+/// tests show it agrees with the full check.
+pub fn collision_predicted(
+    los: &nalgebra::Vector3<f64>,
+    rel_velocity: &nalgebra::Vector3<f64>,
+    expanded_radius: f64,
+    horizon: f64,
+) -> bool {
+    let b = los.dot(rel_velocity);
+    let v2 = rel_velocity.norm_squared();
+    let min = super::geometry::MIN_RELATIVE_SPEED;
+    if b <= 0.0 || v2 < min * min || b > horizon * v2 {
+        return false;
+    }
+    los.cross(rel_velocity).norm_squared() < expanded_radius * expanded_radius * v2
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -353,6 +376,43 @@ mod tests {
             c.time_to_closest_approach.unwrap(),
             10.0,
             max_relative = 1e-14
+        );
+    }
+
+    #[test]
+    fn fast_predicate_agrees_with_the_full_check() {
+        use crate::guidance::geometry::velocity_from_angles;
+        let mut rng = 0x1234_5678_u64;
+        let mut next = || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut agree, mut predicted) = (0, 0);
+        for _ in 0..20_000 {
+            let v = velocity_from_angles(10.0 + 200.0 * next(), 6.3 * next(), 1.5 * next() - 0.75);
+            // obstacles mostly ahead, so that many cases are predicted
+            let dir = v.normalize() + Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 0.4;
+            let obs = dir * (500.0 + 5_000.0 * next());
+            let w = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5) * 100.0;
+            let rp = 20.0 + 500.0 * next();
+            let horizon = 5.0 + 60.0 * next();
+            let uav = UavState::from_velocity(Vector3::zeros(), v).unwrap();
+            let Ok(g) = plane_decomposition(&uav, &ObstacleState::moving(obs, w), rp) else {
+                continue;
+            };
+            let full = collision_cone_check(&g, horizon)
+                .unwrap()
+                .collision_predicted;
+            let fast = collision_predicted(&g.los, &g.rel_velocity, rp, horizon);
+            agree += usize::from(full == fast);
+            predicted += usize::from(full);
+            assert_eq!(full, fast, "{g:?} horizon {horizon}");
+        }
+        assert!(
+            predicted > 1_000,
+            "too few predicted cases: {predicted} of {agree}"
         );
     }
 

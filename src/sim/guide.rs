@@ -45,6 +45,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use nalgebra::Vector3;
+use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::*;
 
 use super::components::{Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
@@ -53,47 +54,43 @@ use super::{GainPolicy, Physics, SimConfig, SimEventKind};
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
     OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
-    collision_cone_check, gain_bounds, maneuver_step, plane_decomposition, resume_command,
+    collision_cone_check, cone::collision_predicted, gain_bounds, maneuver_step,
+    plane_decomposition, resume_command,
 };
 
 /// Fills each UAV's [`Neighbors`] from rapier's broad-phase BVH: the
-/// colliders whose BVH box meets the cube of half-side
-/// [`SimConfig::sensing_range`] around the UAV and whose centre lies within
-/// that range, itself excluded. Runs in parallel over UAVs.
+/// bodies whose centre lies within [`SimConfig::sensing_range`] of the UAV,
+/// itself excluded, found by descending the BVH through the nodes whose
+/// boxes come within that range. Runs in parallel over UAVs.
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
     mut q: Query<(Entity, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
 ) {
     let range = cfg.sensing_range;
-    let world = &physics.world;
+    let physics = &*physics;
+    let bvh = physics.world.query_pipeline().bvh;
     q.par_iter_mut().for_each(|(me, motion, g, mut neighbors)| {
         neighbors.0.clear();
         if g.mode == Mode::Arrived {
             return;
         }
         let p = motion.position;
-        let aabb = Aabb::new(p - DVec3::splat(range), p + DVec3::splat(range));
-        for (_, co) in world.intersect_aabb_conservative(aabb, QueryFilter::default()) {
-            let (entity, is_uav) = Physics::entity_of(co);
-            if entity == me {
-                continue;
-            }
-            let Some(body) = co.parent().and_then(|b| world.bodies.get(b)) else {
+        // nodes whose box comes within `range` of the UAV (a sphere test,
+        // which prunes the cube's corners)
+        let r2 = range * range;
+        let near = |node: &BvhNode| {
+            let b = node.aabb();
+            let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
+            d.length_squared() <= r2
+        };
+        for leaf in bvh.leaves(near) {
+            let Some(n) = physics.sensed(leaf) else {
                 continue;
             };
-            let position = body.translation();
-            if (position - p).length_squared() > range * range {
-                continue;
+            if n.entity != me && (n.position - p).length_squared() <= r2 {
+                neighbors.0.push(*n);
             }
-            let radius = co.shape().as_ball().map_or(0.0, |b| b.radius);
-            neighbors.0.push(Neighbor {
-                entity,
-                position,
-                velocity: body.linvel(),
-                radius,
-                is_uav,
-            });
         }
     });
 }
@@ -173,20 +170,34 @@ pub fn guide_one(
     // current threat's geometry.
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
+    let v_uav = flight.velocity();
     for (i, n) in neighbors.iter().enumerate() {
-        let geom =
-            match plane_decomposition(&state, &obstacle_of(n), (n.radius + uav.radius) * inflate) {
-                Ok(geom) => geom,
-                Err(GuidanceError::InsideExpandedRadius { .. }) => {
-                    g.events
-                        .push(SimEventKind::InsideExpandedRadius { other: n.entity });
-                    continue;
-                }
-                Err(e) => {
-                    g.error = Some(e);
-                    continue;
-                }
-            };
+        let rp = (n.radius + uav.radius) * inflate;
+        // Cheap exact filter first: only bodies that are predicted threats
+        // (or the current one) need the full decomposition.
+        if g.threat != Some(n.entity)
+            && !collision_predicted(
+                &to_na(n.position - motion.position),
+                &to_na(v_uav - n.velocity),
+                rp,
+                cfg.horizon,
+            )
+            && (n.position - motion.position).length_squared() > rp * rp
+        {
+            continue;
+        }
+        let geom = match plane_decomposition(&state, &obstacle_of(n), rp) {
+            Ok(geom) => geom,
+            Err(GuidanceError::InsideExpandedRadius { .. }) => {
+                g.events
+                    .push(SimEventKind::InsideExpandedRadius { other: n.entity });
+                continue;
+            }
+            Err(e) => {
+                g.error = Some(e);
+                continue;
+            }
+        };
         let check = match collision_cone_check(&geom, cfg.horizon) {
             Ok(c) => c,
             Err(e) => {
@@ -431,15 +442,14 @@ fn choose_side(
     let w = to_na(neighbors[threat.index].velocity);
     for opt in &options {
         let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
-        let Ok(hyp) = UavState::from_velocity(state.position, v_uav) else {
-            continue;
-        };
         let conflict = neighbors.iter().enumerate().any(|(i, n)| {
             i != threat.index
-                && plane_decomposition(&hyp, &obstacle_of(n), (n.radius + uav_radius) * inflate)
-                    .ok()
-                    .and_then(|g| collision_cone_check(&g, horizon).ok())
-                    .is_some_and(|c| c.collision_predicted)
+                && collision_predicted(
+                    &(to_na(n.position) - state.position),
+                    &(v_uav - to_na(n.velocity)),
+                    (n.radius + uav_radius) * inflate,
+                    horizon,
+                )
         });
         if !conflict {
             return opt.side;

@@ -8,7 +8,7 @@ use glam::DVec3;
 use rapier3d_f64::prelude::*;
 
 use super::components::{
-    Flight, Guidance, Mode, Motion, Obstacle, ObstaclePath, PhysicsHandle, Uav,
+    Flight, Guidance, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
 use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 
@@ -24,6 +24,10 @@ pub struct Physics {
     /// plugin's components.
     pub world: PhysicsWorld,
     handles: HashMap<Entity, PhysicsHandle>,
+    /// What sensing needs of each body, indexed like the colliders (and the
+    /// BVH's leaves): kept up to date at creation, removal and writeback so
+    /// that sensing touches neither the body nor the collider sets.
+    pub(crate) table: Vec<Option<Neighbor>>,
 }
 
 impl Physics {
@@ -32,9 +36,16 @@ impl Physics {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = dt;
+        // Only kinematic bodies and no contacts: one solver iteration is
+        // all the (empty) constraint solve needs.
+        world.integration_parameters.num_solver_iterations = 1;
+        world.integration_parameters.num_internal_stabilization_iterations = 0;
+        // rapier caps body speeds at 400 m/s by default: no cap for aircraft
+        world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
         Self {
             world,
             handles: HashMap::new(),
+            table: Vec::new(),
         }
     }
 
@@ -72,13 +83,35 @@ impl Physics {
         let collider = self.world.insert_collider(collider, Some(body));
         let h = PhysicsHandle { body, collider };
         self.handles.insert(entity, h);
+        let slot = Self::slot(collider);
+        if self.table.len() <= slot {
+            self.table.resize(slot + 1, None);
+        }
+        self.table[slot] = Some(Neighbor {
+            entity,
+            position,
+            velocity: DVec3::ZERO,
+            radius,
+            is_uav,
+        });
         h
     }
 
     fn remove(&mut self, entity: Entity) {
         if let Some(h) = self.handles.remove(&entity) {
             self.world.remove_body(h.body);
+            self.table[Self::slot(h.collider)] = None;
         }
+    }
+
+    /// The BVH leaf / table index of a collider.
+    fn slot(collider: ColliderHandle) -> usize {
+        collider.into_raw_parts().0 as usize
+    }
+
+    /// The sensing record of the body behind a BVH leaf.
+    pub(crate) fn sensed(&self, leaf: u32) -> Option<&Neighbor> {
+        self.table.get(leaf as usize).and_then(Option::as_ref)
     }
 }
 
@@ -211,6 +244,9 @@ pub(crate) fn create_bodies(
                 let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
                 let velocity = flight.map(Flight::velocity).unwrap_or(DVec3::ZERO);
                 physics.world.bodies[h.body].set_linvel(velocity, true);
+                if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
+                    n.velocity = velocity;
+                }
                 commands.entity(entity).insert(h);
                 created = true;
             }
@@ -336,6 +372,7 @@ pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
     mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Flight>)>,
 ) {
+    let physics = &mut *physics;
     for (h, mut m, flight) in &mut q {
         let body = &mut physics.world.bodies[h.body];
         m.position = body.translation();
@@ -347,6 +384,10 @@ pub(crate) fn write_back(
             }
             None => body.linvel(),
         };
+        if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
+            n.position = m.position;
+            n.velocity = m.velocity;
+        }
     }
 }
 
