@@ -17,7 +17,10 @@ fn main() {
         &mut schedule,
         SimConfig {
             dt: 0.05,
-            sensing_range: std::env::args().nth(3).map(|s| s.parse().unwrap()).unwrap_or(600.0),
+            sensing_range: std::env::args()
+                .nth(3)
+                .map(|s| s.parse().unwrap())
+                .unwrap_or(600.0),
             horizon: 6.0,
             ..Default::default()
         },
@@ -39,7 +42,10 @@ fn main() {
     }
     let mut q = world.query::<&Neighbors>();
     let (mut tot, mut cnt) = (0usize, 0usize);
-    for n in q.iter(&world) { tot += n.0.len(); cnt += 1; }
+    for n in q.iter(&world) {
+        tot += n.0.len();
+        cnt += 1;
+    }
     println!("mean neighbours per UAV: {:.1}", tot as f64 / cnt as f64);
     times.sort_by(f64::total_cmp);
     let med = times[times.len() / 2];

@@ -244,7 +244,10 @@ pub struct ResumeCommand {
 /// `ψ̇ = wrap(ψ_goal − ψ)/τ`, `φ̇ = (φ_goal − φ)/τ` with time constant
 /// `time_constant` (s), scaled down together so that the normal acceleration
 /// `v sqrt((ψ̇ cos φ)² + φ̇²)` stays within `limit`. The speed is held. At the
-/// goal itself (distance 0) the rates are zero.
+/// goal itself (distance 0) the rates are zero, and so they are while the
+/// goal lies inside one of the two tightest horizontal turn circles (radius
+/// `v² cos φ / (n_max g)`), which no turn can reach: the UAV flies straight
+/// until it can turn onto the goal instead of orbiting it.
 ///
 /// This is not part of the paper; it is the "what next" of the module
 /// documentation.
@@ -266,6 +269,22 @@ pub fn resume_command(
             overload: 0.0,
             saturated: false,
             angle_to_goal: 0.0,
+            distance,
+        });
+    }
+    // A goal inside one of the two tightest horizontal turn circles cannot
+    // be reached by turning (the UAV would orbit it): fly straight until it
+    // is outside them.
+    let turn_radius = uav.speed * uav.speed * uav.flight_path.cos() / limit.max_normal_accel();
+    let (sh, ch) = uav.heading.sin_cos();
+    let side = Vector3::new(-sh, ch, 0.0) * turn_radius;
+    let goal_h = Vector3::new(d.x, d.y, 0.0);
+    if (goal_h - side).norm() < turn_radius || (goal_h + side).norm() < turn_radius {
+        return Ok(ResumeCommand {
+            rates: UavRates::default(),
+            overload: 0.0,
+            saturated: false,
+            angle_to_goal: uav.velocity().angle(&d),
             distance,
         });
     }
@@ -358,10 +377,23 @@ mod tests {
     }
 
     #[test]
+    fn resume_does_not_orbit_a_goal_inside_the_turn_circle() {
+        // 200 m/s at 2 g: turn radius 2 039 m; a goal 500 m abeam is
+        // inside the left turn circle
+        let uav = UavState::new(Vector3::zeros(), 200.0, 0.0, 0.0);
+        let limit = OverloadLimit::new(2.0);
+        let c = resume_command(&uav, &Vector3::new(0.0, 500.0, 0.0), &limit, 1.0).unwrap();
+        assert_eq!(c.rates, UavRates::default());
+        // far enough abeam, it turns
+        let c = resume_command(&uav, &Vector3::new(0.0, 5_000.0, 0.0), &limit, 1.0).unwrap();
+        assert!(c.rates.heading_rate > 0.0);
+    }
+
+    #[test]
     fn resume_turns_toward_goal_within_limit() {
         let uav = UavState::new(Vector3::zeros(), 200.0, 0.0, 0.0);
         let limit = OverloadLimit::new(2.0);
-        let goal = Vector3::new(-1_000.0, 1_000.0, 500.0);
+        let goal = Vector3::new(-10_000.0, 10_000.0, 5_000.0);
         let c = resume_command(&uav, &goal, &limit, 1.0).unwrap();
         assert!(c.saturated);
         assert!(c.overload <= 2.0 + 1e-12);

@@ -149,8 +149,9 @@ pub fn guide_one(
     if g.mode == Mode::Arrived {
         return;
     }
+    // reached: the goal is within the tolerance of this step's path
     if let Some(goal) = uav.goal
-        && (goal - motion.position).length() <= cfg.goal_tolerance
+        && segment_distance(motion.position, flight.velocity() * cfg.dt, goal) <= cfg.goal_tolerance
     {
         end_maneuver(g);
         g.mode = Mode::Arrived;
@@ -315,6 +316,15 @@ pub fn guide_one(
     // No manoeuvre: turn toward the goal, or hold course.
     if let Some(goal) = uav.goal {
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
+            Ok(c) if turn_is_unsafe(&state, flight, &c.rates, motion, neighbors, uav, cfg) => {
+                // hold course this step: the turn would aim at a neighbour
+                g.rates = Default::default();
+                g.mode = if c.angle_to_goal <= cfg.convergence_tolerance {
+                    Mode::Cruise
+                } else {
+                    Mode::Resuming
+                };
+            }
             Ok(c) => {
                 g.rates = c.rates;
                 g.overload = c.overload;
@@ -328,6 +338,49 @@ pub fn guide_one(
     } else if g.mode == Mode::Resuming {
         g.mode = Mode::Cruise;
     }
+}
+
+/// Would the velocity after one step of `rates` be on collision course (cone
+/// and horizon) with a neighbour the current velocity is not on collision
+/// course with? Turning back toward a goal must not create a threat at short
+/// range (found by the crossing-flow scenes: UAVs resuming into each other).
+fn turn_is_unsafe(
+    state: &UavState,
+    flight: &Flight,
+    rates: &crate::guidance::UavRates,
+    motion: &Motion,
+    neighbors: &[Neighbor],
+    uav: &Uav,
+    cfg: &SimConfig,
+) -> bool {
+    if *rates == crate::guidance::UavRates::default() {
+        return false;
+    }
+    let dt = cfg.dt;
+    let next = crate::guidance::geometry::velocity_from_angles(
+        state.speed,
+        flight.heading + rates.heading_rate * dt,
+        flight.flight_path + rates.flight_path_rate * dt,
+    );
+    let now = to_na(flight.velocity());
+    neighbors.iter().any(|n| {
+        let los = to_na(n.position - motion.position);
+        let w = to_na(n.velocity);
+        let rp = (n.radius + uav.radius) * (1.0 + cfg.margin);
+        collision_predicted(&los, &(next - w), rp, cfg.horizon)
+            && !collision_predicted(&los, &(now - w), rp, cfg.horizon)
+    })
+}
+
+/// Distance from `point` to the segment from `start` along `step`.
+fn segment_distance(start: DVec3, step: DVec3, point: DVec3) -> f64 {
+    let len2 = step.length_squared();
+    let s = if len2 > 0.0 {
+        ((point - start).dot(step) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (start + step * s - point).length()
 }
 
 fn end_maneuver(g: &mut Guidance) {

@@ -107,9 +107,10 @@ pub struct SimConfig {
     pub horizon: f64,
     /// |η| below which a manoeuvre counts as converged, rad (default 0.1°).
     pub convergence_tolerance: f64,
-    /// Time constant of the turn back toward the goal, s (default 5).
+    /// Time constant of the turn back toward the goal, s (default 2).
     pub resume_time_constant: f64,
-    /// Distance at which a goal counts as reached, m (default 10).
+    /// A goal counts as reached when the UAV's path over a step passes within
+    /// this distance of it, m (default 10).
     pub goal_tolerance: f64,
     /// Safety margin: the guidance avoids spheres of radius
     /// `(r_obs + r_uav)(1 + margin)` (default 0.005). The PN pass is tangent
@@ -129,7 +130,7 @@ impl Default for SimConfig {
             sensing_range: 5_000.0,
             horizon: 60.0,
             convergence_tolerance: DEFAULT_CONVERGENCE_TOLERANCE,
-            resume_time_constant: 5.0,
+            resume_time_constant: 2.0,
             goal_tolerance: 10.0,
             margin: 0.005,
         }

@@ -39,7 +39,9 @@ impl Physics {
         // Only kinematic bodies and no contacts: one solver iteration is
         // all the (empty) constraint solve needs.
         world.integration_parameters.num_solver_iterations = 1;
-        world.integration_parameters.num_internal_stabilization_iterations = 0;
+        world
+            .integration_parameters
+            .num_internal_stabilization_iterations = 0;
         // rapier caps body speeds at 400 m/s by default: no cap for aircraft
         world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
         Self {
