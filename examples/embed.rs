@@ -44,7 +44,7 @@ fn monitor(
         }
     }
     let steps_per_report = (10.0 / 0.05) as u64;
-    if clock.step % steps_per_report == 0 {
+    if clock.step.is_multiple_of(steps_per_report) {
         let (mut avoiding, mut arrived, mut saturated) = (0, 0, 0);
         for (_, _, g, _) in &uavs {
             avoiding += usize::from(g.mode == Mode::Avoiding);

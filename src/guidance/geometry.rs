@@ -17,6 +17,17 @@ pub const MIN_RELATIVE_SPEED: f64 = 1e-9;
 
 /// Wraps an angle to (−π, π].
 pub fn wrap_angle(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    // fast path: the common case needs no division
+    if a > -PI && a <= PI {
+        return a;
+    }
+    if a > PI && a <= 3.0 * PI {
+        return a - 2.0 * PI;
+    }
+    if a > -3.0 * PI && a <= -PI {
+        return a + 2.0 * PI;
+    }
     let two_pi = std::f64::consts::TAU;
     let mut w = a.rem_euclid(two_pi); // [0, 2π)
     if w > std::f64::consts::PI {
