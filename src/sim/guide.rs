@@ -244,7 +244,16 @@ pub fn guide_one(
             let side = if neighbors[b.index].is_uav {
                 reciprocal_side(&b.check, me, other)
             } else {
-                choose_side(&state, b, neighbors, uav.radius, inflate, cfg.horizon)
+                let prefer = g.side.filter(|_| g.mode == Mode::Avoiding);
+                choose_side(
+                    &state,
+                    b,
+                    neighbors,
+                    uav.radius,
+                    inflate,
+                    cfg.horizon,
+                    prefer,
+                )
             };
             let av = avoidance_vector(&b.geom, side);
             let gain = match &av {
@@ -478,6 +487,7 @@ fn choose_side(
     uav_radius: f64,
     inflate: f64,
     horizon: f64,
+    prefer: Option<Side>,
 ) -> Side {
     let mut options: Vec<_> = threat.check.options.iter().flatten().copied().collect();
     // stable sort keeps the priority order among equal changes
@@ -508,5 +518,11 @@ fn choose_side(
             return opt.side;
         }
     }
-    first.side
+    // Nothing is clear: keep turning the way the current manoeuvre turns
+    // (two obstacles side by side: over or around both, instead of
+    // alternating between their inner tangents).
+    match prefer {
+        Some(p) if options.iter().any(|o| o.side == p) => p,
+        _ => first.side,
+    }
 }
