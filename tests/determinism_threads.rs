@@ -52,29 +52,24 @@ fn state_hash(world: &mut World) -> u64 {
     h
 }
 
-#[test]
-#[ignore = "run by determinism_across_thread_counts in a child process"]
-fn child_run() {
-    let Ok(threads) = std::env::var(VAR) else {
-        return;
-    };
-    let threads: usize = threads.parse().unwrap();
-    bevy_tasks::ComputeTaskPool::get_or_init(|| {
-        bevy_tasks::TaskPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-    });
+/// The scene both tests run: 300 UAVs, 30 obstacles, 600 steps.
+fn run_scene(schedule_executor: Option<bool>, sense_every: u32) -> (u64, u32) {
     let mut world = World::new();
     let mut schedule = Schedule::default();
-    if threads == 1 {
-        schedule.set_executor(SingleThreadedExecutor::new());
-    } else {
-        schedule.set_executor(MultiThreadedExecutor::new());
+    match schedule_executor {
+        Some(true) => {
+            schedule.set_executor(MultiThreadedExecutor::new());
+        }
+        Some(false) => {
+            schedule.set_executor(SingleThreadedExecutor::new());
+        }
+        None => {}
     }
     let cfg = SimConfig {
         dt: 0.05,
         sensing_range: 600.0,
         horizon: 6.0,
+        sense_every,
         ..Default::default()
     };
     install(&mut world, &mut schedule, cfg).unwrap();
@@ -93,7 +88,33 @@ fn child_run() {
         .iter(&world)
         .map(|g| g.maneuvers)
         .sum();
-    println!("HASH {:016x} MANEUVERS {maneuvers}", state_hash(&mut world));
+    (state_hash(&mut world), maneuvers)
+}
+
+/// Reusing BVH candidates for several steps (with the documented reach)
+/// gives the same states as querying the BVH every step.
+#[test]
+fn candidate_reuse_does_not_change_the_outcome() {
+    let (every_step, m1) = run_scene(None, 1);
+    let (every_fifth, m5) = run_scene(None, 5);
+    println!("sense_every 1: {every_step:016x} ({m1}); 5: {every_fifth:016x} ({m5})");
+    assert_eq!(every_step, every_fifth);
+}
+
+#[test]
+#[ignore = "run by determinism_across_thread_counts in a child process"]
+fn child_run() {
+    let Ok(threads) = std::env::var(VAR) else {
+        return;
+    };
+    let threads: usize = threads.parse().unwrap();
+    bevy_tasks::ComputeTaskPool::get_or_init(|| {
+        bevy_tasks::TaskPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+    });
+    let (hash, maneuvers) = run_scene(Some(threads > 1), SimConfig::default().sense_every);
+    println!("HASH {hash:016x} MANEUVERS {maneuvers}");
 }
 
 fn run_child(threads: usize) -> (String, u32) {

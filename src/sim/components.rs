@@ -237,9 +237,23 @@ pub struct Neighbor {
     pub is_uav: bool,
 }
 
-/// The bodies a UAV sensed this step, filled by the sense systems.
+/// The bodies a UAV sensed this step (centre within
+/// [`super::SimConfig::sensing_range`], positions and velocities of this
+/// step), filled by the sense system. The second field is the plugin's
+/// candidate list (see [`super::SimConfig::sense_every`]).
 #[derive(Component, Debug, Clone, PartialEq, Default)]
-pub struct Neighbors(pub Vec<Neighbor>);
+pub struct Neighbors(pub Vec<Neighbor>, pub(crate) Candidates);
+
+/// A UAV's candidate list: the BVH leaves found by the last BVH query, with
+/// an enlarged range, reused for [`super::SimConfig::sense_every`] steps.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub(crate) struct Candidates {
+    pub(crate) leaves: Vec<u32>,
+    /// Steps since the query.
+    pub(crate) age: u32,
+    /// [`super::Physics`]'s insertion count at the query.
+    pub(crate) generation: u64,
+}
 
 /// The rapier handles of a body (added by the plugin).
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]

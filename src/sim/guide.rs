@@ -60,8 +60,10 @@ use crate::guidance::{
 
 /// Fills each UAV's [`Neighbors`] from rapier's broad-phase BVH: the
 /// bodies whose centre lies within [`SimConfig::sensing_range`] of the UAV,
-/// itself excluded, found by descending the BVH through the nodes whose
-/// boxes come within that range. Runs in parallel over UAVs.
+/// itself excluded. Every [`SimConfig::sense_every`] steps the BVH is
+/// descended through the nodes whose boxes come within the enlarged reach
+/// (see there); each step keeps those candidates now within range. Runs in
+/// parallel over UAVs.
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
@@ -70,26 +72,45 @@ pub fn sense_neighbors(
     let range = cfg.sensing_range;
     let physics = &*physics;
     let bvh = physics.world.query_pipeline().bvh;
+    let every = cfg.sense_every.max(1);
+    let reach = if every > 1 {
+        range + 1.25 * 2.0 * physics.max_speed * every as f64 * cfg.dt + 1.0
+    } else {
+        range
+    };
     q.par_iter_mut().for_each(|(me, motion, g, mut neighbors)| {
-        neighbors.0.clear();
+        let Neighbors(sensed, cand) = &mut *neighbors;
+        sensed.clear();
         if g.mode == Mode::Arrived {
             return;
         }
         let p = motion.position;
-        // nodes whose box comes within `range` of the UAV (a sphere test,
-        // which prunes the cube's corners)
-        let r2 = range * range;
-        let near = |node: &BvhNode| {
-            let b = node.aabb();
-            let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
-            d.length_squared() <= r2
-        };
-        for leaf in bvh.leaves(near) {
-            let Some(n) = physics.sensed(leaf) else {
-                continue;
+        if cand.age == 0 || cand.generation != physics.generation {
+            // nodes whose box comes within `reach` of the UAV (a sphere
+            // test, which prunes the cube's corners)
+            let r2 = reach * reach;
+            let near = |node: &BvhNode| {
+                let b = node.aabb();
+                let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
+                d.length_squared() <= r2
             };
-            if n.entity != me && (n.position - p).length_squared() <= r2 {
-                neighbors.0.push(*n);
+            cand.leaves.clear();
+            cand.leaves.extend(bvh.leaves(near).filter(|&leaf| {
+                physics
+                    .sensed(leaf)
+                    .is_some_and(|n| n.entity != me && (n.position - p).length_squared() <= r2)
+            }));
+            cand.generation = physics.generation;
+            cand.age = 0;
+        }
+        cand.age = (cand.age + 1) % every;
+        let r2 = range * range;
+        for &leaf in &cand.leaves {
+            if let Some(n) = physics.sensed(leaf)
+                && n.entity != me
+                && (n.position - p).length_squared() <= r2
+            {
+                sensed.push(*n);
             }
         }
     });

@@ -120,6 +120,16 @@ pub struct SimConfig {
     /// verifier's tangent band (1 % of the summed radii). 0 reproduces the
     /// paper's R_p exactly.
     pub margin: f64,
+    /// Query the BVH every this many steps (default 5, at least 1). A query
+    /// reaches `sensing_range + 1.25 · 2 v_max · sense_every · dt + 1 m`
+    /// (v_max: the fastest body), so that no body can come within
+    /// `sensing_range` before the next query; in between, each step keeps
+    /// the candidates within `sensing_range` at their current positions.
+    /// [`Neighbors`] is thus the same as with a query every step
+    /// (`tests/determinism_threads.rs` checks the states are bit-identical),
+    /// unless a body accelerates beyond 1.25 v_max within the window; a
+    /// newly spawned body triggers a fresh query at once.
+    pub sense_every: u32,
 }
 
 impl Default for SimConfig {
@@ -133,6 +143,7 @@ impl Default for SimConfig {
             resume_time_constant: 2.0,
             goal_tolerance: 10.0,
             margin: 0.005,
+            sense_every: 5,
         }
     }
 }
@@ -204,6 +215,13 @@ impl SimConfig {
             self.goal_tolerance > 0.0,
             "> 0 m",
         )?;
+        if self.sense_every == 0 {
+            return Err(SimError::Invalid {
+                what: "sense_every",
+                value: 0.0,
+                expected: ">= 1 step",
+            });
+        }
         check(
             "margin",
             self.margin,

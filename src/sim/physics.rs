@@ -28,6 +28,11 @@ pub struct Physics {
     /// BVH's leaves): kept up to date at creation, removal and writeback so
     /// that sensing touches neither the body nor the collider sets.
     pub(crate) table: Vec<Option<Neighbor>>,
+    /// Bodies inserted so far: a candidate list older than an insertion may
+    /// miss the new body and is rebuilt.
+    pub(crate) generation: u64,
+    /// The largest body speed at the last writeback, m/s.
+    pub(crate) max_speed: f64,
 }
 
 impl Physics {
@@ -48,6 +53,8 @@ impl Physics {
             world,
             handles: HashMap::new(),
             table: Vec::new(),
+            generation: 0,
+            max_speed: 0.0,
         }
     }
 
@@ -85,6 +92,7 @@ impl Physics {
         let collider = self.world.insert_collider(collider, Some(body));
         let h = PhysicsHandle { body, collider };
         self.handles.insert(entity, h);
+        self.generation += 1;
         let slot = Self::slot(collider);
         if self.table.len() <= slot {
             self.table.resize(slot + 1, None);
@@ -249,6 +257,7 @@ pub(crate) fn create_bodies(
                 if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
                     n.velocity = velocity;
                 }
+                physics.max_speed = physics.max_speed.max(velocity.length());
                 commands.entity(entity).insert(h);
                 created = true;
             }
@@ -375,6 +384,7 @@ pub(crate) fn write_back(
     mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Flight>)>,
 ) {
     let physics = &mut *physics;
+    let mut max_speed = 0.0f64;
     for (h, mut m, flight) in &mut q {
         let body = &mut physics.world.bodies[h.body];
         m.position = body.translation();
@@ -390,7 +400,9 @@ pub(crate) fn write_back(
             n.position = m.position;
             n.velocity = m.velocity;
         }
+        max_speed = max_speed.max(m.velocity.length());
     }
+    physics.max_speed = max_speed;
 }
 
 #[cfg(test)]
