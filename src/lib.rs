@@ -3,3 +3,4 @@
 
 pub mod guidance;
 pub mod sim;
+pub mod verify;

@@ -9,6 +9,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec3;
 use pn_avoid::sim::scenarios::CrossingFlows;
 use pn_avoid::sim::*;
+use pn_avoid::verify::Verdict;
 
 /// Result of a swarm run.
 #[derive(Debug)]
@@ -21,6 +22,8 @@ struct Report {
     min_gap: f64,
     /// (step, uav, other, gap) of every penetration.
     penetrations: Vec<(usize, Entity, Entity, f64)>,
+    /// The verifier's encounters: (collisions, tangent misses, clear misses).
+    verifier: (usize, usize, usize),
 }
 
 fn check_gaps(world: &mut World, step: usize, report: &mut Report) {
@@ -95,6 +98,7 @@ fn run(scene: &CrossingFlows, cfg: SimConfig, max_steps: usize) -> Report {
         arrived: 0,
         min_gap: f64::INFINITY,
         penetrations: vec![],
+        verifier: (0, 0, 0),
     };
     for step in 0..max_steps {
         schedule.run(&mut world);
@@ -123,6 +127,14 @@ fn run(scene: &CrossingFlows, cfg: SimConfig, max_steps: usize) -> Report {
         .filter(|e| matches!(e.kind, SimEventKind::Rejected(_)))
         .count();
     assert_eq!(rejected, 0);
+    let v = &world.resource::<Verification>().verifier;
+    let recs = v.records();
+    let count = |verdict| recs.iter().filter(|r| r.verdict == verdict).count();
+    report.verifier = (
+        count(Verdict::Collision),
+        count(Verdict::TangentMiss),
+        count(Verdict::ClearMiss),
+    );
     report
 }
 
@@ -150,6 +162,10 @@ fn thousand_uavs_cross_with_no_penetration_and_all_arrive() {
         r.min_gap,
         r.penetrations.len(),
         &r.penetrations[..r.penetrations.len().min(12)]
+    );
+    println!(
+        "verifier: {} collisions, {} tangent misses, {} clear misses",
+        r.verifier.0, r.verifier.1, r.verifier.2
     );
     assert_eq!(r.uavs, 1000);
     assert!(fraction > 0.5, "only {:.1} % manoeuvred", 100.0 * fraction);

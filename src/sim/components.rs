@@ -45,6 +45,10 @@ pub struct Uav {
     pub min_speed: f64,
     /// Highest allowed speed, m/s.
     pub max_speed: f64,
+    /// Whether it avoids anything (default true). A UAV with `false` flies
+    /// to its goal (or straight on) through everything: a non-cooperative
+    /// intruder, or a baseline.
+    pub avoids: bool,
 }
 
 impl Uav {
@@ -58,7 +62,14 @@ impl Uav {
             goal: None,
             min_speed: f64::MIN_POSITIVE,
             max_speed: f64::INFINITY,
+            avoids: true,
         }
+    }
+
+    /// Without avoidance (see [`Uav::avoids`]).
+    pub fn without_avoidance(mut self) -> Self {
+        self.avoids = false;
+        self
     }
 
     /// With a gain policy.

@@ -190,6 +190,7 @@ pub fn guide_one(
 
     // Evaluate every neighbour: the most imminent predicted threat, and the
     // current threat's geometry.
+    let neighbors = if uav.avoids { neighbors } else { &[] };
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     let v_uav = flight.velocity();

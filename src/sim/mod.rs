@@ -45,7 +45,9 @@
 //! 6. `Writeback`: positions from rapier into [`Motion`]; each UAV body's
 //!    velocity is reset to its actual current velocity, which is what the
 //!    others sense next step.
-//! 7. `Record`: this step's events into [`SimLog`], the clock advances.
+//! 7. `Record`: the independent verifier ([`crate::verify`], resource
+//!    [`Verification`]) observes every body's new centre, velocity and
+//!    radius; this step's events go into [`SimLog`]; the clock advances.
 //!
 //! UAVs are **velocity-based** kinematic bodies: rapier then integrates
 //! positions itself, knows every body's velocity (which sensing reads and
@@ -83,7 +85,7 @@ pub enum SimSystems {
     Step,
     /// Positions back from rapier.
     Writeback,
-    /// Events into [`SimLog`], clock.
+    /// The verifier observes the new state; events into [`SimLog`]; clock.
     Record,
 }
 
@@ -303,8 +305,59 @@ pub struct SimLog {
     pub events: Vec<SimEvent>,
 }
 
+/// The verifier's state in the ECS (a resource): switch it off with
+/// `enabled = false`; read its records with `verifier.records()`.
+#[derive(Resource, Debug, Clone)]
+pub struct Verification {
+    /// Whether it observes each step (default true).
+    pub enabled: bool,
+    /// The verifier.
+    pub verifier: crate::verify::Verifier,
+}
+
+impl Default for Verification {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            verifier: crate::verify::Verifier::new(crate::verify::VerifyConfig::default()),
+        }
+    }
+}
+
+/// Feeds the verifier the state after this step: every live body's centre,
+/// velocity and radius (nothing of the guidance).
+#[allow(clippy::type_complexity)]
+fn verify_step(
+    clock: Res<SimClock>,
+    cfg: Res<SimConfig>,
+    mut verification: ResMut<Verification>,
+    q: Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
+    mut buffer: Local<Vec<crate::verify::BodySample>>,
+) {
+    if !verification.enabled {
+        return;
+    }
+    buffer.clear();
+    for (e, m, u, o) in &q {
+        let (radius, is_uav) = match (u, o) {
+            (Some(u), _) => (u.radius, true),
+            (None, Some(o)) => (o.radius, false),
+            (None, None) => continue,
+        };
+        buffer.push(crate::verify::BodySample {
+            id: e.to_bits(),
+            position: m.position,
+            velocity: m.velocity,
+            radius,
+            is_uav,
+        });
+    }
+    let t = (clock.step + 1) as f64 * cfg.dt;
+    verification.verifier.observe(t, &buffer);
+}
+
 /// Installs the plugin: inserts the resources ([`SimConfig`], [`SimClock`],
-/// [`SimLog`], [`Physics`]) into `world` and adds the systems, in the
+/// [`SimLog`], [`Physics`], [`Verification`]) into `world` and adds the systems, in the
 /// [`SimSystems`] sets, to `schedule`. Run the schedule once per fixed step.
 ///
 /// Also makes sure bevy's `ComputeTaskPool` exists, so that `par_iter_mut`
@@ -320,6 +373,7 @@ pub fn install(
     world.insert_resource(config);
     world.insert_resource(SimClock::default());
     world.insert_resource(SimLog::default());
+    world.insert_resource(Verification::default());
     schedule.configure_sets(
         (
             SimSystems::Sync,
@@ -343,7 +397,7 @@ pub fn install(
             .in_set(SimSystems::Actuate),
         physics::step_physics.in_set(SimSystems::Step),
         physics::write_back.in_set(SimSystems::Writeback),
-        record.in_set(SimSystems::Record),
+        (verify_step, record).chain().in_set(SimSystems::Record),
     ));
     Ok(())
 }

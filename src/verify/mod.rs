@@ -1,0 +1,484 @@
+//! The independent encounter verifier: what actually happened, from geometry
+//! alone.
+//!
+//! It sees only what any observer could record — each body's centre,
+//! velocity and radius at every sample — and uses only parry's geometric
+//! queries on balls. It knows nothing of the guidance law (it imports
+//! neither `crate::guidance` nor `crate::sim`), so it can catch a wrong one.
+//!
+//! Every sample ([`Verifier::observe`]):
+//!
+//! 1. candidate pairs (a UAV and any other body) come from a parry BVH built
+//!    over each body's sphere swept along its motion since the previous
+//!    sample, queried with each UAV's swept sphere grown by
+//!    [`VerifyConfig::radius`] — never all pairs;
+//! 2. for each pair within the verification radius: parry's `contact`
+//!    query gives the signed surface gap at the sample; the minimum is
+//!    refined inside the interval by the closest approach of the two
+//!    straight motions; and near contact (within the tangent band) parry's
+//!    `cast_shapes` along both motions over the interval records whether
+//!    the spheres touched between two samples (tunnelling);
+//! 3. a pair that came within the verification radius is an *encounter*;
+//!    its record keeps the minimum centre distance, the minimum clearance
+//!    (surface gap, negative = penetration depth), their time and both
+//!    positions, and — from the moment it was first seen — whether the two
+//!    bodies would have collided had both flown straight on (parry shape
+//!    cast of the two spheres with the velocities they had then): evidence
+//!    that a manoeuvre was needed.
+//!
+//! Verdicts ([`Verdict`]): `Collision` when the minimum clearance is below
+//! `−collision_tolerance` (1 mm by default) or a shape cast found contact
+//! that the clearance confirms; `TangentMiss` from there up to a band of
+//! `tangent_band` × the summed radii (1 % by default); `ClearMiss` above.
+
+use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// A fast hasher for the verifier's integer keys (entity bits): a
+/// multiply-xorshift mix, deterministic across runs and platforms.
+#[derive(Default, Clone, Copy)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    fn write_u64(&mut self, i: u64) {
+        self.0 = (self.0 ^ i)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+            .rotate_left(29);
+    }
+}
+
+type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
+
+use glam::DVec3;
+use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};
+use rapier3d_f64::parry::math::Pose;
+use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
+use rapier3d_f64::parry::query::{self, ShapeCastOptions};
+use rapier3d_f64::parry::shape::Ball;
+
+/// Verifier settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerifyConfig {
+    /// A pair whose surfaces come within this distance is an encounter, m
+    /// (default 100). It is also where the straight-line counterfactual
+    /// starts: a larger radius sees pairs before their avoidance began (set
+    /// it to the sensing range for that), at a cost that grows with the
+    /// number of pairs inside it — every encounter's record is updated at
+    /// every sample while the pair is within the radius (measured: 0.3 µs per
+    /// such pair per sample, mostly cache misses on the record table).
+    pub radius: f64,
+    /// Penetration deeper than this is a collision, m (default 0.001).
+    pub collision_tolerance: f64,
+    /// A clearance up to this fraction of the summed radii is a tangent miss
+    /// (default 0.01).
+    pub tangent_band: f64,
+}
+
+impl Default for VerifyConfig {
+    fn default() -> Self {
+        Self {
+            radius: 100.0,
+            collision_tolerance: 1e-3,
+            tangent_band: 0.01,
+        }
+    }
+}
+
+/// What the verifier concluded about an encounter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Verdict {
+    /// The spheres overlapped by more than the collision tolerance.
+    Collision,
+    /// They touched, within the tolerance, or passed within the tangent band.
+    TangentMiss,
+    /// They passed farther apart.
+    ClearMiss,
+}
+
+impl Verdict {
+    /// Lower-case snake-case name, as used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Collision => "collision",
+            Verdict::TangentMiss => "tangent_miss",
+            Verdict::ClearMiss => "clear_miss",
+        }
+    }
+}
+
+/// One body at one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodySample {
+    /// A stable id (the ECS entity's bits, for the plugin).
+    pub id: u64,
+    /// Centre, m.
+    pub position: DVec3,
+    /// Velocity, m/s (used for the straight-line counterfactual).
+    pub velocity: DVec3,
+    /// Radius, m.
+    pub radius: f64,
+    /// UAVs are checked against everything; other bodies only against UAVs.
+    pub is_uav: bool,
+}
+
+/// The record of one encounter.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EncounterRecord {
+    /// The UAV (for a UAV pair, the lower id).
+    pub uav: u64,
+    /// The other body.
+    pub other: u64,
+    /// Summed radii, m.
+    pub radii: f64,
+    /// Time the pair first came within the verification radius, s.
+    pub first_seen: f64,
+    /// Minimum centre distance, m.
+    pub min_distance: f64,
+    /// Minimum surface gap (negative: penetration depth), m.
+    pub min_clearance: f64,
+    /// Time of the minimum, s.
+    pub time: f64,
+    /// Both centres at the minimum, m.
+    pub positions: (DVec3, DVec3),
+    /// A shape cast found the spheres in contact during some interval.
+    pub contact_found: bool,
+    /// Had both flown straight on from `first_seen`, they would have
+    /// collided (parry shape cast); `None` when they already overlapped then.
+    pub would_have_collided: Option<bool>,
+    /// The verdict (see the module documentation).
+    pub verdict: Verdict,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Previous {
+    position: DVec3,
+}
+
+/// The verifier: feed it every sample, read its records.
+#[derive(Debug, Clone, Default)]
+pub struct Verifier {
+    /// Settings.
+    pub config: VerifyConfig,
+    previous: IdMap<u64, Previous>,
+    previous_time: Option<f64>,
+    encounters: IdMap<(u64, u64), EncounterRecord>,
+    /// Candidate pairs examined so far (for cost reporting).
+    pub pairs_examined: u64,
+}
+
+fn pose(p: DVec3) -> Pose {
+    Pose::from_translation(p)
+}
+
+impl Verifier {
+    /// A verifier with these settings.
+    pub fn new(config: VerifyConfig) -> Self {
+        Self {
+            config,
+            ..Default::default()
+        }
+    }
+
+    /// Observes the bodies at time `t` (s). The motion since the previous
+    /// sample is taken to be straight, from the previous position to this
+    /// one (exact for the plugin's kinematic bodies, which rapier moves
+    /// along straight segments). A body seen for the first time has no
+    /// interval yet; a body missing from `bodies` has left.
+    pub fn observe(&mut self, t: f64, bodies: &[BodySample]) {
+        let dt = self.previous_time.map(|t0| t - t0).filter(|d| *d > 0.0);
+        // each body's sphere swept since the previous sample
+        let starts: Vec<DVec3> = bodies
+            .iter()
+            .map(|b| self.previous.get(&b.id).map_or(b.position, |p| p.position))
+            .collect();
+        let boxes: Vec<Aabb> = bodies
+            .iter()
+            .zip(&starts)
+            .map(|(b, s)| {
+                let r = DVec3::splat(b.radius);
+                Aabb::new(s.min(b.position) - r, s.max(b.position) + r)
+            })
+            .collect();
+        let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
+        for (i, a) in bodies.iter().enumerate() {
+            if !a.is_uav {
+                continue;
+            }
+            // the UAV's swept sphere, grown by the verification radius
+            let qa = boxes[i].loosened(self.config.radius);
+            let near = |node: &BvhNode| node.aabb().intersects(&qa);
+            for j in bvh.leaves(near) {
+                let j = j as usize;
+                let b = &bodies[j];
+                if j == i || (b.is_uav && b.id < a.id) {
+                    continue; // UAV pairs once, from the lower id
+                }
+                self.pairs_examined += 1;
+                self.examine(t, dt, a, starts[i], b, starts[j]);
+            }
+        }
+        self.previous = bodies
+            .iter()
+            .map(|b| {
+                (
+                    b.id,
+                    Previous {
+                        position: b.position,
+                    },
+                )
+            })
+            .collect();
+        self.previous_time = Some(t);
+    }
+
+    fn examine(
+        &mut self,
+        t: f64,
+        dt: Option<f64>,
+        a: &BodySample,
+        a0: DVec3,
+        b: &BodySample,
+        b0: DVec3,
+    ) {
+        let radii = a.radius + b.radius;
+        // closest approach of the two straight motions over the interval
+        let (mut min_d, mut s_min) = ((b.position - a.position).length(), 1.0);
+        if dt.is_some() {
+            let rel0 = b0 - a0;
+            let drel = (b.position - b0) - (a.position - a0);
+            let dd = drel.length_squared();
+            if dd > 0.0 {
+                let s = (-rel0.dot(drel) / dd).clamp(0.0, 1.0);
+                let d = (rel0 + drel * s).length();
+                if d < min_d {
+                    (min_d, s_min) = (d, s);
+                }
+            }
+        }
+        // Outside the verification radius nothing is recorded: a minimum
+        // there cannot beat one inside it, and a pair that comes back is
+        // picked up again.
+        if min_d - radii > self.config.radius {
+            return;
+        }
+        let key = (a.id, b.id);
+        let (ball_a, ball_b) = (Ball::new(a.radius), Ball::new(b.radius));
+        // the signed surface gap at the sample, by parry's contact query
+        let gap = query::contact(
+            &pose(a.position),
+            &ball_a,
+            &pose(b.position),
+            &ball_b,
+            self.config.radius,
+        )
+        .ok()
+        .flatten()
+        .map(|c| c.dist);
+        if let Some(g) = gap
+            && g + radii < min_d
+        {
+            (min_d, s_min) = (g + radii, 1.0);
+        }
+        // tunnelling: near contact, do the spheres touch anywhere along the
+        // interval? (parry shape cast of both motions)
+        let near_contact =
+            min_d - radii <= self.config.tangent_band * radii + self.config.collision_tolerance;
+        let contact = match dt {
+            Some(dt) if near_contact => {
+                let (va, vb) = ((a.position - a0) / dt, (b.position - b0) / dt);
+                let opts = ShapeCastOptions {
+                    max_time_of_impact: dt,
+                    ..ShapeCastOptions::default()
+                };
+                query::cast_shapes(&pose(a0), va, &ball_a, &pose(b0), vb, &ball_b, opts)
+                    .ok()
+                    .flatten()
+                    .is_some()
+            }
+            _ => false,
+        };
+        let time = t - dt.map_or(0.0, |dt| (1.0 - s_min) * dt);
+        let at = |p0: DVec3, p1: DVec3| p0 + (p1 - p0) * s_min;
+        let positions = (at(a0, a.position), at(b0, b.position));
+        let cfg = self.config;
+        let rec = self.encounters.entry(key).or_insert_with(|| {
+            // the straight-line counterfactual from first sight
+            let would = if (b.position - a.position).length() <= radii {
+                None
+            } else {
+                let opts = ShapeCastOptions {
+                    max_time_of_impact: f64::MAX,
+                    ..ShapeCastOptions::default()
+                };
+                Some(
+                    query::cast_shapes(
+                        &pose(a.position),
+                        a.velocity,
+                        &ball_a,
+                        &pose(b.position),
+                        b.velocity,
+                        &ball_b,
+                        opts,
+                    )
+                    .ok()
+                    .flatten()
+                    .is_some(),
+                )
+            };
+            EncounterRecord {
+                uav: a.id,
+                other: b.id,
+                radii,
+                first_seen: t,
+                min_distance: f64::INFINITY,
+                min_clearance: f64::INFINITY,
+                time: t,
+                positions,
+                contact_found: false,
+                would_have_collided: would,
+                verdict: Verdict::ClearMiss,
+            }
+        });
+        rec.contact_found |= contact;
+        if min_d < rec.min_distance {
+            rec.min_distance = min_d;
+            rec.min_clearance = min_d - radii;
+            rec.time = time;
+            rec.positions = positions;
+        }
+        rec.verdict = verdict(rec.min_clearance, radii, &cfg);
+    }
+
+    /// Every encounter so far, ordered by (uav, other).
+    pub fn records(&self) -> Vec<EncounterRecord> {
+        let mut v: Vec<_> = self.encounters.values().copied().collect();
+        v.sort_by_key(|r| (r.uav, r.other));
+        v
+    }
+
+    /// Number of encounters judged collisions.
+    pub fn collisions(&self) -> usize {
+        self.encounters
+            .values()
+            .filter(|r| r.verdict == Verdict::Collision)
+            .count()
+    }
+}
+
+/// The verdict for a minimum clearance (m) of a pair with summed radii
+/// `radii` (m).
+pub fn verdict(min_clearance: f64, radii: f64, cfg: &VerifyConfig) -> Verdict {
+    if min_clearance < -cfg.collision_tolerance {
+        Verdict::Collision
+    } else if min_clearance <= cfg.tangent_band * radii {
+        Verdict::TangentMiss
+    } else {
+        Verdict::ClearMiss
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn body(id: u64, p: DVec3, v: DVec3, r: f64, is_uav: bool) -> BodySample {
+        BodySample {
+            id,
+            position: p,
+            velocity: v,
+            radius: r,
+            is_uav,
+        }
+    }
+
+    /// Two bodies on straight lines, sampled every `dt`.
+    fn run_straight(p: [DVec3; 2], v: [DVec3; 2], r: [f64; 2], dt: f64, steps: usize) -> Verifier {
+        let mut ver = Verifier::new(VerifyConfig::default());
+        for k in 0..=steps {
+            let t = k as f64 * dt;
+            let bodies = [
+                body(1, p[0] + v[0] * t, v[0], r[0], true),
+                body(2, p[1] + v[1] * t, v[1], r[1], false),
+            ];
+            ver.observe(t, &bodies);
+        }
+        ver
+    }
+
+    #[test]
+    fn tunnelling_between_samples_is_a_collision() {
+        // two 1 m balls closing at 2 000 m/s, sampled every 0.1 s: at the
+        // samples they are 100 m apart on either side, never overlapping
+        let v = DVec3::new(1000.0, 0.0, 0.0);
+        let ver = run_straight(
+            [DVec3::new(-50.0, 0.0, 0.0), DVec3::new(50.0, 0.0, 0.0)],
+            [v, -v],
+            [1.0, 1.0],
+            0.1,
+            1,
+        );
+        let r = ver.records();
+        assert_eq!(r.len(), 1);
+        assert_eq!(r[0].verdict, Verdict::Collision);
+        assert!(r[0].contact_found);
+        assert!(r[0].min_distance < 1e-9);
+        assert!((r[0].time - 0.05).abs() < 1e-12);
+        assert_eq!(r[0].would_have_collided, Some(true));
+    }
+
+    #[test]
+    fn straight_line_minimum_matches_the_analytic_closest_approach() {
+        let (p0, p1) = (DVec3::new(0.0, 0.0, 0.0), DVec3::new(400.0, -300.0, 20.0));
+        let (v0, v1) = (DVec3::new(30.0, 0.0, 0.0), DVec3::new(-10.0, 25.0, -1.0));
+        let ver = run_straight([p0, p1], [v0, v1], [5.0, 7.0], 0.37, 60);
+        let r = ver.records()[0];
+        // analytic: d(t) = rel0 + t rel_v, minimum at t* = −rel0·rel_v/|rel_v|²
+        let (rel0, relv) = (p1 - p0, v1 - v0);
+        let t_star = -rel0.dot(relv) / relv.length_squared();
+        let d_star = (rel0 + relv * t_star).length();
+        assert!(
+            (r.min_distance - d_star).abs() <= 1e-9 * d_star,
+            "{} vs {d_star}",
+            r.min_distance
+        );
+        assert!(
+            (r.time - t_star).abs() <= 1e-9 * t_star,
+            "{} vs {t_star}",
+            r.time
+        );
+        assert_eq!(r.verdict, Verdict::ClearMiss);
+        assert_eq!(r.would_have_collided, Some(false));
+    }
+
+    #[test]
+    fn verdict_bands() {
+        let c = VerifyConfig::default();
+        assert_eq!(verdict(-0.01, 100.0, &c), Verdict::Collision);
+        assert_eq!(verdict(-0.0005, 100.0, &c), Verdict::TangentMiss);
+        assert_eq!(verdict(0.9, 100.0, &c), Verdict::TangentMiss);
+        assert_eq!(verdict(1.1, 100.0, &c), Verdict::ClearMiss);
+    }
+
+    #[test]
+    fn far_pairs_are_not_encounters() {
+        let ver = run_straight(
+            [DVec3::ZERO, DVec3::new(5_000.0, 0.0, 0.0)],
+            [DVec3::X, DVec3::X],
+            [1.0, 1.0],
+            0.1,
+            10,
+        );
+        assert!(ver.records().is_empty());
+    }
+}
