@@ -4,7 +4,8 @@
 //!   maths, Table 1 geometry);
 //! * `step`: the plugin's whole fixed step (sensing, guidance, actuation,
 //!   rapier step, writeback) on seeded crossing-flow scenes with 10 %
-//!   moving obstacles, at 1 000 and 10 000 UAVs.
+//!   moving obstacles, at 1 000 and 10 000 UAVs, with the verifier off and
+//!   on (default settings, radius 100 m).
 //!
 //! One thread by default (`PN_AVOID_THREADS=2` for two). Run:
 //! `cargo bench --bench step`. The step group reports the time per step;
@@ -64,7 +65,7 @@ fn guidance_maths(c: &mut Criterion) {
 /// A crossing-flow scene of `n` UAVs and n/10 obstacles at the density of
 /// the 1 000-UAV test (the square grows with √n), advanced `warmup` steps
 /// so that the flows have met.
-fn scene(n: usize, warmup: usize) -> (World, Schedule) {
+fn scene(n: usize, warmup: usize, verify: bool) -> (World, Schedule) {
     let mut world = World::new();
     let mut schedule = Schedule::default();
     if threads() == 1 {
@@ -79,6 +80,7 @@ fn scene(n: usize, warmup: usize) -> (World, Schedule) {
         ..Default::default()
     };
     install(&mut world, &mut schedule, cfg).unwrap();
+    world.resource_mut::<Verification>().enabled = verify;
     CrossingFlows {
         uavs: n,
         obstacles: n / 10,
@@ -96,28 +98,35 @@ fn step(c: &mut Criterion) {
     let mut g = c.benchmark_group("step");
     g.sample_size(20);
     g.measurement_time(Duration::from_secs(20));
-    for n in [1_000usize, 10_000] {
-        // the flows meet after ~15 s (300 steps) and are through by ~75 s
-        let (warmup, budget) = (300, 600);
-        let (mut world, mut schedule) = scene(n, warmup);
-        let mut done = 0;
-        g.throughput(Throughput::Elements(n as u64));
-        g.bench_with_input(BenchmarkId::from_parameter(n), &n, |b, &n| {
-            b.iter_custom(|iters| {
-                let mut total = Duration::ZERO;
-                for _ in 0..iters {
-                    if done >= budget {
-                        (world, schedule) = scene(n, warmup);
-                        done = 0;
+    for verify in [false, true] {
+        for n in [1_000usize, 10_000] {
+            // the flows meet after ~15 s (300 steps) and are through by ~75 s
+            let (warmup, budget) = (300, 600);
+            let (mut world, mut schedule) = scene(n, warmup, verify);
+            let mut done = 0;
+            g.throughput(Throughput::Elements(n as u64));
+            let name = if verify {
+                "verifier_on"
+            } else {
+                "verifier_off"
+            };
+            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
+                b.iter_custom(|iters| {
+                    let mut total = Duration::ZERO;
+                    for _ in 0..iters {
+                        if done >= budget {
+                            (world, schedule) = scene(n, warmup, verify);
+                            done = 0;
+                        }
+                        let t = Instant::now();
+                        schedule.run(&mut world);
+                        total += t.elapsed();
+                        done += 1;
                     }
-                    let t = Instant::now();
-                    schedule.run(&mut world);
-                    total += t.elapsed();
-                    done += 1;
-                }
-                total
-            })
-        });
+                    total
+                })
+            });
+        }
     }
     g.finish();
 }
