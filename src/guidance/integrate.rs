@@ -14,7 +14,7 @@ use nalgebra::Vector3;
 
 use super::cone::{Side, collision_cone_check};
 use super::error::{GuidanceError, positive};
-use super::geometry::{ObstacleState, UavState, plane_decomposition, wrap_angle};
+use super::geometry::{ObstacleState, UavState, plane_decomposition};
 use super::maneuver::{ManeuverConfig, ManeuverStatus, maneuver_step};
 use super::pn::{UavRates, validate_gain};
 
@@ -229,9 +229,7 @@ pub fn simulate_encounter(
                 reason: "the commanded speed change drove the UAV's speed to zero",
             });
         }
-        next.heading = wrap_angle(next.heading + rates.heading_rate * dt);
-        next.flight_path = (next.flight_path + rates.flight_path_rate * dt)
-            .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+        (next.heading, next.flight_path) = rates.advance_angles(next.heading, next.flight_path, dt);
         let v1 = next.velocity();
         next.position += (v0 + v1) * (0.5 * dt);
         obs.position += obs.velocity * dt;

@@ -68,6 +68,21 @@ pub struct UavRates {
     pub flight_path_rate: f64,
 }
 
+impl UavRates {
+    /// Heading and flight-path angle after holding these rates for `dt` s:
+    /// `ψ + ψ̇ dt` wrapped to (−π, π], `φ + φ̇ dt` clamped to [−π/2, π/2].
+    /// (The speed update, `v + v̇ dt`, is left to the caller, which knows the
+    /// speed limits.) The one discretisation both the guidance core's
+    /// integrator and the plugin use.
+    pub fn advance_angles(&self, heading: f64, flight_path: f64, dt: f64) -> (f64, f64) {
+        use std::f64::consts::FRAC_PI_2;
+        (
+            super::geometry::wrap_angle(heading + self.heading_rate * dt),
+            (flight_path + self.flight_path_rate * dt).clamp(-FRAC_PI_2, FRAC_PI_2),
+        )
+    }
+}
+
 /// Checks that a navigation gain is finite and above [`GAIN_LOWER_BOUND`].
 pub fn validate_gain(gain: f64) -> Result<f64, GuidanceError> {
     finite("navigation gain N", gain)?;

@@ -387,12 +387,8 @@ fn turn_is_unsafe(
     if *rates == crate::guidance::UavRates::default() {
         return false;
     }
-    let dt = cfg.dt;
-    let next = crate::guidance::geometry::velocity_from_angles(
-        state.speed,
-        flight.heading + rates.heading_rate * dt,
-        flight.flight_path + rates.flight_path_rate * dt,
-    );
+    let (heading, flight_path) = rates.advance_angles(flight.heading, flight.flight_path, cfg.dt);
+    let next = crate::guidance::geometry::velocity_from_angles(state.speed, heading, flight_path);
     let now = to_na(flight.velocity());
     neighbors.iter().any(|n| {
         let los = to_na(n.position - motion.position);

@@ -307,10 +307,8 @@ pub(crate) fn actuate_uavs(
         let v0 = flight.velocity();
         let r = g.rates;
         flight.speed = (flight.speed + r.speed_rate * dt).clamp(uav.min_speed, uav.max_speed);
-        flight.heading =
-            crate::guidance::geometry::wrap_angle(flight.heading + r.heading_rate * dt);
-        flight.flight_path = (flight.flight_path + r.flight_path_rate * dt)
-            .clamp(-std::f64::consts::FRAC_PI_2, std::f64::consts::FRAC_PI_2);
+        (flight.heading, flight.flight_path) =
+            r.advance_angles(flight.heading, flight.flight_path, dt);
         let v1 = flight.velocity();
         physics.world.bodies[h.body].set_linvel((v0 + v1) * 0.5, true);
     }
