@@ -2,5 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod guidance;
+pub mod report;
+pub mod scene;
 pub mod sim;
 pub mod verify;

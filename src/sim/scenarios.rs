@@ -94,11 +94,17 @@ impl CrossingFlows {
     /// grids outside the crossing square; obstacles inside it, at least
     /// [`SPAWN_GAP`] apart and from the square's edge.
     pub fn spawn(&self, world: &mut World) -> Vec<Entity> {
+        self.spawn_all(world).0
+    }
+
+    /// Spawns the scene; returns the UAV and the obstacle entities.
+    pub fn spawn_all(&self, world: &mut World) -> (Vec<Entity>, Vec<Entity>) {
         let mut rng = SplitMix64::new(self.seed);
         let b = self.block;
         let half = b / 2.0;
         // obstacles inside the crossing square
         let mut obstacles: Vec<(DVec3, f64)> = Vec::with_capacity(self.obstacles);
+        let mut obstacle_entities = Vec::with_capacity(self.obstacles);
         let mut tries = 0;
         while obstacles.len() < self.obstacles && tries < 100 * self.obstacles.max(1) {
             tries += 1;
@@ -119,7 +125,11 @@ impl CrossingFlows {
             let dir = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
             let s = rng.range(self.obstacle_speed.0, self.obstacle_speed.1);
             let v = DVec3::new(dir.cos(), dir.sin(), 0.0) * s;
-            world.spawn(ObstacleBundle::new(Obstacle::moving(r, v), p));
+            obstacle_entities.push(
+                world
+                    .spawn(ObstacleBundle::new(Obstacle::moving(r, v), p))
+                    .id(),
+            );
             obstacles.push((p, r));
         }
         // UAV blocks: a square grid per flow, jittered
@@ -162,6 +172,6 @@ impl CrossingFlows {
                 uavs.push(world.spawn(UavBundle::new(uav, p, flight)).id());
             }
         }
-        uavs
+        (uavs, obstacle_entities)
     }
 }

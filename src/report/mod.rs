@@ -1,0 +1,229 @@
+//! Running a scene and reporting it: the summary (JSON) and the encounters
+//! (CSV), built from the plugin's records and the verifier's.
+
+use std::collections::HashMap;
+
+use bevy_ecs::prelude::*;
+use serde::Serialize;
+
+use crate::scene::Scene;
+use crate::sim::{
+    Flight, Guidance, Mode, Motion, SimEventKind, SimLog, Uav, Verification, install,
+};
+
+/// One manoeuvre in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ManeuverSummary {
+    /// The threat's name.
+    pub threat: String,
+    /// Start time, s.
+    pub start_s: f64,
+    /// "horizontal" or "vertical".
+    pub plane: &'static str,
+    /// "left", "right", "up" or "down".
+    pub side: &'static str,
+    /// Navigation gain N.
+    pub gain_n: f64,
+    /// First time |η| reached the convergence tolerance, s.
+    pub converged_s: Option<f64>,
+    /// End time, s.
+    pub end_s: Option<f64>,
+}
+
+/// One UAV in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UavSummary {
+    /// Name.
+    pub name: String,
+    /// Final position, m.
+    pub final_position_m: [f64; 3],
+    /// Final heading, degrees.
+    pub final_heading_deg: f64,
+    /// Final flight-path angle, degrees.
+    pub final_flight_path_deg: f64,
+    /// Final speed, m/s.
+    pub final_speed_mps: f64,
+    /// Peak commanded normal overload, g.
+    pub peak_overload_g: f64,
+    /// Its time, s.
+    pub peak_overload_time_s: f64,
+    /// Reached its goal (`null` without a goal).
+    pub reached_goal: Option<bool>,
+    /// Its manoeuvres.
+    pub maneuvers: Vec<ManeuverSummary>,
+}
+
+/// One encounter in the summary (from the verifier).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EncounterSummary {
+    /// The UAV.
+    pub uav: String,
+    /// The other body.
+    pub other: String,
+    /// Minimum centre distance, m.
+    pub min_distance_m: f64,
+    /// Minimum surface gap, m (negative: penetration).
+    pub min_clearance_m: f64,
+    /// Time of the minimum, s.
+    pub time_s: f64,
+    /// "collision", "tangent_miss" or "clear_miss".
+    pub verdict: &'static str,
+    /// Flying straight on from first sight, they would have collided.
+    pub would_have_collided: Option<bool>,
+}
+
+/// The run's summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Final time, s.
+    pub t_end_s: f64,
+    /// Encounters the verifier judged collisions.
+    pub collisions: usize,
+    /// UAVs.
+    pub uavs: Vec<UavSummary>,
+    /// Encounters.
+    pub encounters: Vec<EncounterSummary>,
+}
+
+/// Runs a scene to its end (its duration, or until every goal is reached
+/// when `until_goals`), calling `progress(step, steps)` after each step.
+pub fn run(scene: &Scene, mut progress: impl FnMut(u64, u64)) -> Summary {
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    install(&mut world, &mut schedule, scene.config.clone()).expect("validated scene settings");
+    let (uavs, obstacles) = scene.spawn(&mut world);
+    let name_of: HashMap<Entity, String> = uavs
+        .iter()
+        .chain(obstacles.iter())
+        .map(|(n, e)| (*e, n.clone()))
+        .collect();
+    let mut peak: HashMap<Entity, (f64, f64)> =
+        uavs.iter().map(|(_, e)| (*e, (0.0, 0.0))).collect();
+    let dt = scene.config.dt;
+    let mut steps = 0;
+    while steps < scene.steps {
+        schedule.run(&mut world);
+        steps += 1;
+        let t = steps as f64 * dt;
+        let mut all_arrived = true;
+        let mut any_goal = false;
+        for (_, e) in &uavs {
+            let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+            let p = peak.get_mut(e).expect("tracked");
+            if g.overload > p.0 {
+                *p = (g.overload, t - dt);
+            }
+            if world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some()) {
+                any_goal = true;
+                all_arrived &= g.mode == Mode::Arrived;
+            }
+        }
+        progress(steps, scene.steps);
+        if scene.until_goals && any_goal && all_arrived {
+            break;
+        }
+    }
+
+    // manoeuvres from the log
+    let mut maneuvers: HashMap<Entity, Vec<ManeuverSummary>> = HashMap::new();
+    let name = |e: &Entity| name_of.get(e).cloned().unwrap_or_else(|| format!("{e}"));
+    for ev in &world.resource::<SimLog>().events {
+        let list = maneuvers.entry(ev.entity).or_default();
+        match &ev.kind {
+            SimEventKind::ManeuverStarted {
+                threat, side, gain, ..
+            } => list.push(ManeuverSummary {
+                threat: name(threat),
+                start_s: ev.time,
+                plane: side.plane().name(),
+                side: side.name(),
+                gain_n: *gain,
+                converged_s: None,
+                end_s: None,
+            }),
+            SimEventKind::Converged { .. } => {
+                if let Some(m) = list.last_mut() {
+                    m.converged_s.get_or_insert(ev.time);
+                }
+            }
+            SimEventKind::ManeuverEnded { .. } => {
+                if let Some(m) = list.last_mut() {
+                    m.end_s.get_or_insert(ev.time);
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut uav_summaries = Vec::with_capacity(uavs.len());
+    for (n, e) in &uavs {
+        let m = world.get::<Motion>(*e).expect("UAV has Motion");
+        let f = world.get::<Flight>(*e).expect("UAV has Flight");
+        let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+        let has_goal = world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some());
+        let (po, pt) = peak[e];
+        uav_summaries.push(UavSummary {
+            name: n.clone(),
+            final_position_m: m.position.to_array(),
+            final_heading_deg: f.heading.to_degrees(),
+            final_flight_path_deg: f.flight_path.to_degrees(),
+            final_speed_mps: f.speed,
+            peak_overload_g: po,
+            peak_overload_time_s: pt,
+            reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
+            maneuvers: maneuvers.remove(e).unwrap_or_default(),
+        });
+    }
+    let by_bits: HashMap<u64, String> = name_of
+        .iter()
+        .map(|(e, n)| (e.to_bits(), n.clone()))
+        .collect();
+    let v = &world.resource::<Verification>().verifier;
+    let encounters: Vec<EncounterSummary> = v
+        .records()
+        .iter()
+        .map(|r| EncounterSummary {
+            uav: by_bits.get(&r.uav).cloned().unwrap_or_default(),
+            other: by_bits.get(&r.other).cloned().unwrap_or_default(),
+            min_distance_m: r.min_distance,
+            min_clearance_m: r.min_clearance,
+            time_s: r.time,
+            verdict: r.verdict.name(),
+            would_have_collided: r.would_have_collided,
+        })
+        .collect();
+    Summary {
+        scene: scene.name.clone(),
+        dt_s: dt,
+        steps,
+        t_end_s: steps as f64 * dt,
+        collisions: v.collisions(),
+        uavs: uav_summaries,
+        encounters,
+    }
+}
+
+/// The encounters as CSV text (header and one row each).
+pub fn encounters_csv(s: &Summary) -> String {
+    let mut out = String::from(
+        "uav,other,min_distance_m,min_clearance_m,time_s,verdict,would_have_collided\n",
+    );
+    for e in &s.encounters {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{}\n",
+            e.uav,
+            e.other,
+            e.min_distance_m,
+            e.min_clearance_m,
+            e.time_s,
+            e.verdict,
+            e.would_have_collided.map_or("".into(), |b| b.to_string())
+        ));
+    }
+    out
+}

@@ -1,0 +1,589 @@
+//! Scene files: the serde-facing RON schema (degrees and units in the field
+//! names, optional fields, `deny_unknown_fields`), its validation into SI
+//! and radians, and spawning into a plugin world.
+//!
+//! ```ron
+//! (
+//!     name: "example",
+//!     dt_s: 0.01,
+//!     duration_s: 100.0,
+//!     guidance: (gain: Fixed(2.6), max_overload_g: 5.0),
+//!     uavs: [(name: "uav", position_m: (0, 0, 0), speed_mps: 244, heading_deg: 137,
+//!             flight_path_deg: 35, radius_m: 0)],
+//!     obstacles: [(name: "rock", position_m: (-10000, 10000, 10000), radius_m: 2000)],
+//! )
+//! ```
+
+use std::path::Path;
+
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use serde::Deserialize;
+use thiserror::Error;
+
+use crate::sim::scenarios::CrossingFlows;
+use crate::sim::{
+    Flight, GainPolicy, Obstacle, ObstacleBundle, SimConfig, Uav, UavBundle, Verification,
+};
+use crate::verify::VerifyConfig;
+
+/// Largest scene file read, bytes.
+pub const MAX_FILE_BYTES: u64 = 16 << 20;
+/// Most bodies (UAVs + obstacles, generated ones included) in a scene.
+pub const MAX_BODIES: usize = 200_000;
+/// Most steps a scene may ask for.
+pub const MAX_STEPS: u64 = 100_000_000;
+
+/// Why a scene could not be loaded.
+#[derive(Debug, Error)]
+#[non_exhaustive]
+pub enum SceneError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Io {
+        /// The file.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The file is larger than [`MAX_FILE_BYTES`].
+    #[error("{path}: {bytes} bytes is larger than the limit of {MAX_FILE_BYTES} bytes")]
+    TooLarge {
+        /// The file.
+        path: String,
+        /// Its size.
+        bytes: u64,
+    },
+    /// The file is not valid UTF-8 text.
+    #[error("{path}: not a text file (invalid UTF-8 at byte {at})")]
+    NotText {
+        /// The file.
+        path: String,
+        /// First invalid byte.
+        at: usize,
+    },
+    /// RON syntax or schema error, with its position.
+    #[error("{path}:{line}:{column}: {message}")]
+    Parse {
+        /// The file.
+        path: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What RON said.
+        message: String,
+    },
+    /// A value is invalid.
+    #[error("{path}: {entity}: field `{field}`: {message}")]
+    Invalid {
+        /// The file.
+        path: String,
+        /// Which entity ("scene" for scene-wide fields).
+        entity: String,
+        /// Which field.
+        field: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The navigation-gain policy, as written in a scene.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+pub enum GainSpec {
+    /// A fixed N.
+    Fixed(f64),
+    /// A point in [N_min, N_max].
+    FromBounds(f64),
+}
+
+/// Guidance defaults.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GuidanceSpec {
+    /// Default gain policy (default `FromBounds(0.5)`).
+    #[serde(default)]
+    pub gain: Option<GainSpec>,
+    /// Default maximum overload, g (default 5).
+    #[serde(default)]
+    pub max_overload_g: Option<f64>,
+    /// Convergence tolerance, degrees (default 0.1).
+    #[serde(default)]
+    pub convergence_tolerance_deg: Option<f64>,
+    /// Look-ahead horizon, s (default 60; omit for the default).
+    #[serde(default)]
+    pub horizon_s: Option<f64>,
+    /// Sensing range, m (default 5 000).
+    #[serde(default)]
+    pub sensing_range_m: Option<f64>,
+    /// Safety margin, fraction of R_p (default 0.005).
+    #[serde(default)]
+    pub margin: Option<f64>,
+}
+
+/// Verifier settings.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VerifySpec {
+    /// Verification radius, m (default 100).
+    #[serde(default)]
+    pub radius_m: Option<f64>,
+    /// Collision tolerance, m (default 0.001).
+    #[serde(default)]
+    pub collision_tolerance_m: Option<f64>,
+    /// Tangent band, fraction of the summed radii (default 0.01).
+    #[serde(default)]
+    pub tangent_band: Option<f64>,
+}
+
+/// One UAV.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavSpec {
+    /// Unique name.
+    pub name: String,
+    /// Position, m.
+    pub position_m: (f64, f64, f64),
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Heading, degrees from +X toward +Y.
+    pub heading_deg: f64,
+    /// Flight-path angle, degrees.
+    pub flight_path_deg: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Maximum overload, g (default: the guidance default).
+    #[serde(default)]
+    pub max_overload_g: Option<f64>,
+    /// Gain policy (default: the guidance default).
+    #[serde(default)]
+    pub gain: Option<GainSpec>,
+    /// Goal waypoint, m (default none: hold course after a manoeuvre).
+    #[serde(default)]
+    pub goal_m: Option<(f64, f64, f64)>,
+}
+
+/// One obstacle.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleSpec {
+    /// Unique name.
+    pub name: String,
+    /// Position, m.
+    pub position_m: (f64, f64, f64),
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Constant velocity, m/s (default still).
+    #[serde(default)]
+    pub velocity_mps: Option<(f64, f64, f64)>,
+}
+
+/// A generator of many bodies.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub enum GeneratorSpec {
+    /// Two perpendicular flows crossing a square with wandering obstacles
+    /// ([`CrossingFlows`]).
+    CrossingFlows {
+        /// UAVs.
+        uavs: usize,
+        /// Moving obstacles.
+        obstacles: usize,
+        /// Seed.
+        seed: u64,
+        /// Side of each block, m.
+        block_m: f64,
+        /// UAV speed, m/s.
+        speed_mps: f64,
+    },
+}
+
+/// A scene file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Name.
+    pub name: String,
+    /// What it shows.
+    #[serde(default)]
+    pub description: String,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Simulated time, s (with `until_goals`, the cap).
+    pub duration_s: f64,
+    /// Stop early once every UAV with a goal has reached it.
+    #[serde(default)]
+    pub until_goals: bool,
+    /// Gravity, m/s² (default 9.80665).
+    #[serde(default)]
+    pub gravity_mps2: Option<f64>,
+    /// Guidance defaults.
+    #[serde(default)]
+    pub guidance: Option<GuidanceSpec>,
+    /// Verifier settings.
+    #[serde(default)]
+    pub verify: Option<VerifySpec>,
+    /// UAVs.
+    #[serde(default)]
+    pub uavs: Vec<UavSpec>,
+    /// Obstacles.
+    #[serde(default)]
+    pub obstacles: Vec<ObstacleSpec>,
+    /// Generators.
+    #[serde(default)]
+    pub generators: Vec<GeneratorSpec>,
+}
+
+/// Entities with their names.
+pub type Named = Vec<(String, Entity)>;
+
+/// A validated scene, SI and radians.
+#[derive(Debug, Clone)]
+pub struct Scene {
+    /// Name.
+    pub name: String,
+    /// Simulation settings.
+    pub config: SimConfig,
+    /// Verifier settings.
+    pub verify: VerifyConfig,
+    /// Steps to run (the cap with `until_goals`).
+    pub steps: u64,
+    /// Stop once every goal is reached.
+    pub until_goals: bool,
+    /// UAVs: name and bundle.
+    pub uavs: Vec<(String, UavBundle)>,
+    /// Obstacles: name and bundle.
+    pub obstacles: Vec<(String, ObstacleBundle)>,
+    /// Generators.
+    pub generators: Vec<CrossingFlows>,
+}
+
+/// Reads, parses and validates a scene file.
+pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    let p = path.display().to_string();
+    let meta = std::fs::metadata(path).map_err(|source| SceneError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(SceneError::TooLarge {
+            path: p,
+            bytes: meta.len(),
+        });
+    }
+    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
+        path: p.clone(),
+        source,
+    })?;
+    let text = std::str::from_utf8(&bytes).map_err(|e| SceneError::NotText {
+        path: p.clone(),
+        at: e.valid_up_to(),
+    })?;
+    parse(&p, text)
+}
+
+/// Parses and validates scene text; `path` names it in errors.
+pub fn parse(path: &str, text: &str) -> Result<Scene, SceneError> {
+    // `implicit_some`: optional fields are written as plain values
+    let options =
+        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    let file: SceneFile = options.from_str(text).map_err(|e| SceneError::Parse {
+        path: path.to_string(),
+        line: e.span.start.line,
+        column: e.span.start.col,
+        message: e.code.to_string(),
+    })?;
+    validate(path, file)
+}
+
+fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
+    let bad = |entity: &str, field: &'static str, message: String| SceneError::Invalid {
+        path: path.to_string(),
+        entity: entity.to_string(),
+        field,
+        message,
+    };
+    let positive = |entity: &str, field: &'static str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(bad(
+                entity,
+                field,
+                format!("must be a finite number > 0, got {v}"),
+            ))
+        }
+    };
+    let finite3 = |entity: &str, field: &'static str, v: (f64, f64, f64)| {
+        let d = DVec3::new(v.0, v.1, v.2);
+        if d.is_finite() {
+            Ok(d)
+        } else {
+            Err(bad(entity, field, format!("must be finite, got {v:?}")))
+        }
+    };
+    let dt = positive("scene", "dt_s", f.dt_s)?;
+    let duration = positive("scene", "duration_s", f.duration_s)?;
+    let steps = (duration / dt).ceil();
+    if steps > MAX_STEPS as f64 {
+        return Err(bad(
+            "scene",
+            "duration_s",
+            format!("{steps} steps exceeds the limit of {MAX_STEPS}"),
+        ));
+    }
+    let g = f.guidance.clone().unwrap_or(GuidanceSpec {
+        gain: None,
+        max_overload_g: None,
+        convergence_tolerance_deg: None,
+        horizon_s: None,
+        sensing_range_m: None,
+        margin: None,
+    });
+    let defaults = SimConfig::default();
+    let mut config = SimConfig {
+        dt,
+        ..defaults.clone()
+    };
+    if let Some(v) = f.gravity_mps2 {
+        config.gravity = positive("scene", "gravity_mps2", v)?;
+    }
+    if let Some(v) = g.horizon_s {
+        config.horizon = positive("guidance", "horizon_s", v)?;
+    }
+    if let Some(v) = g.sensing_range_m {
+        config.sensing_range = positive("guidance", "sensing_range_m", v)?;
+    }
+    if let Some(v) = g.convergence_tolerance_deg {
+        config.convergence_tolerance =
+            positive("guidance", "convergence_tolerance_deg", v)?.to_radians();
+    }
+    if let Some(v) = g.margin {
+        if !(v.is_finite() && (0.0..1.0).contains(&v)) {
+            return Err(bad(
+                "guidance",
+                "margin",
+                format!("must be in [0, 1), got {v}"),
+            ));
+        }
+        config.margin = v;
+    }
+    config
+        .validate()
+        .map_err(|e| bad("scene", "settings", e.to_string()))?;
+    let gain_of = |entity: &str, spec: Option<GainSpec>| -> Result<GainPolicy, SceneError> {
+        match spec.or(g.gain).unwrap_or(GainSpec::FromBounds(0.5)) {
+            GainSpec::Fixed(n) if n.is_finite() && n > crate::guidance::GAIN_LOWER_BOUND => {
+                Ok(GainPolicy::Fixed(n))
+            }
+            GainSpec::Fixed(n) => Err(bad(
+                entity,
+                "gain",
+                format!(
+                    "N = {n} must be a finite number > {}",
+                    crate::guidance::GAIN_LOWER_BOUND
+                ),
+            )),
+            GainSpec::FromBounds(x) if (0.0..=1.0).contains(&x) => {
+                Ok(GainPolicy::FromBounds { fraction: x })
+            }
+            GainSpec::FromBounds(x) => Err(bad(
+                entity,
+                "gain",
+                format!("fraction {x} must be in [0, 1]"),
+            )),
+        }
+    };
+    let default_overload = match g.max_overload_g {
+        Some(v) => positive("guidance", "max_overload_g", v)?,
+        None => 5.0,
+    };
+
+    let mut names = std::collections::HashSet::new();
+    let generated: usize = f
+        .generators
+        .iter()
+        .map(
+            |GeneratorSpec::CrossingFlows {
+                 uavs, obstacles, ..
+             }| uavs.saturating_add(*obstacles),
+        )
+        .fold(0usize, |a, b| a.saturating_add(b));
+    let total = f
+        .uavs
+        .len()
+        .saturating_add(f.obstacles.len())
+        .saturating_add(generated);
+    if total > MAX_BODIES {
+        return Err(bad(
+            "scene",
+            "uavs/obstacles/generators",
+            format!("{total} bodies exceeds the limit of {MAX_BODIES}"),
+        ));
+    }
+    let mut obstacles = Vec::with_capacity(f.obstacles.len());
+    for o in &f.obstacles {
+        if !names.insert(o.name.clone()) {
+            return Err(bad(&o.name, "name", "duplicate name".into()));
+        }
+        let p = finite3(&o.name, "position_m", o.position_m)?;
+        let r = positive(&o.name, "radius_m", o.radius_m)?;
+        let v = finite3(
+            &o.name,
+            "velocity_mps",
+            o.velocity_mps.unwrap_or((0.0, 0.0, 0.0)),
+        )?;
+        obstacles.push((
+            o.name.clone(),
+            ObstacleBundle::new(Obstacle::moving(r, v), p),
+        ));
+    }
+    let mut uavs = Vec::with_capacity(f.uavs.len());
+    for u in &f.uavs {
+        if !names.insert(u.name.clone()) {
+            return Err(bad(&u.name, "name", "duplicate name".into()));
+        }
+        let p = finite3(&u.name, "position_m", u.position_m)?;
+        let speed = positive(&u.name, "speed_mps", u.speed_mps)?;
+        if !u.heading_deg.is_finite() {
+            return Err(bad(
+                &u.name,
+                "heading_deg",
+                format!("must be finite, got {}", u.heading_deg),
+            ));
+        }
+        if !(u.flight_path_deg.is_finite() && u.flight_path_deg.abs() <= 90.0) {
+            return Err(bad(
+                &u.name,
+                "flight_path_deg",
+                format!("must be in [-90, 90], got {}", u.flight_path_deg),
+            ));
+        }
+        if !(u.radius_m.is_finite() && u.radius_m >= 0.0) {
+            return Err(bad(
+                &u.name,
+                "radius_m",
+                format!("must be finite and >= 0, got {}", u.radius_m),
+            ));
+        }
+        let overload = match u.max_overload_g {
+            Some(v) => positive(&u.name, "max_overload_g", v)?,
+            None => default_overload,
+        };
+        let mut uav = Uav::new(u.radius_m, overload).with_gain(gain_of(&u.name, u.gain)?);
+        if let Some(goal) = u.goal_m {
+            uav = uav.with_goal(finite3(&u.name, "goal_m", goal)?);
+        }
+        for (name, o) in &obstacles {
+            let d = (o.motion.position - p).length();
+            let rp = o.obstacle.radius + u.radius_m;
+            if d <= rp {
+                return Err(bad(
+                    &u.name,
+                    "position_m",
+                    format!(
+                        "starts inside obstacle `{name}`'s expanded radius ({d:.3} m <= {rp:.3} m)"
+                    ),
+                ));
+            }
+        }
+        let flight = Flight {
+            speed,
+            heading: u.heading_deg.to_radians(),
+            flight_path: u.flight_path_deg.to_radians(),
+        };
+        uavs.push((u.name.clone(), UavBundle::new(uav, p, flight)));
+    }
+    let mut generators = Vec::new();
+    for (
+        k,
+        GeneratorSpec::CrossingFlows {
+            uavs: n,
+            obstacles: m,
+            seed,
+            block_m,
+            speed_mps,
+        },
+    ) in f.generators.iter().enumerate()
+    {
+        let who = format!("generators[{k}]");
+        generators.push(CrossingFlows {
+            uavs: *n,
+            obstacles: *m,
+            seed: *seed,
+            block: positive(&who, "block_m", *block_m)?,
+            speed: positive(&who, "speed_mps", *speed_mps)?,
+            max_overload: default_overload,
+            gain: gain_of(&who, None)?,
+            ..CrossingFlows::default()
+        });
+    }
+    let vs = f.verify.unwrap_or(VerifySpec {
+        radius_m: None,
+        collision_tolerance_m: None,
+        tangent_band: None,
+    });
+    let vd = VerifyConfig::default();
+    let verify = VerifyConfig {
+        radius: vs
+            .radius_m
+            .map(|v| positive("verify", "radius_m", v))
+            .transpose()?
+            .unwrap_or(vd.radius),
+        collision_tolerance: vs
+            .collision_tolerance_m
+            .map(|v| positive("verify", "collision_tolerance_m", v))
+            .transpose()?
+            .unwrap_or(vd.collision_tolerance),
+        tangent_band: vs
+            .tangent_band
+            .map(|v| positive("verify", "tangent_band", v))
+            .transpose()?
+            .unwrap_or(vd.tangent_band),
+    };
+    Ok(Scene {
+        name: f.name,
+        config,
+        verify,
+        steps: steps as u64,
+        until_goals: f.until_goals,
+        uavs,
+        obstacles,
+        generators,
+    })
+}
+
+impl Scene {
+    /// Spawns the scene's bodies into a world the plugin is installed in
+    /// (with this scene's [`SimConfig`]); sets the verifier's settings.
+    /// Returns every UAV and obstacle entity with its name (generated ones
+    /// are named `gen{k}-uav{i}` / `gen{k}-obs{i}`).
+    pub fn spawn(&self, world: &mut World) -> (Named, Named) {
+        world.resource_mut::<Verification>().verifier.config = self.verify;
+        let mut obstacles: Vec<(String, Entity)> = self
+            .obstacles
+            .iter()
+            .map(|(n, b)| (n.clone(), world.spawn(b.clone()).id()))
+            .collect();
+        let mut uavs: Vec<(String, Entity)> = self
+            .uavs
+            .iter()
+            .map(|(n, b)| (n.clone(), world.spawn(b.clone()).id()))
+            .collect();
+        for (k, g) in self.generators.iter().enumerate() {
+            let (new_uavs, new_obs) = g.spawn_all(world);
+            uavs.extend(
+                new_uavs
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, e)| (format!("gen{k}-uav{i}"), e)),
+            );
+            obstacles.extend(
+                new_obs
+                    .into_iter()
+                    .enumerate()
+                    .map(|(i, e)| (format!("gen{k}-obs{i}"), e)),
+            );
+        }
+        (uavs, obstacles)
+    }
+}

@@ -1,0 +1,194 @@
+//! Every scene in `scenes/` loads and runs; the CLI's summary of
+//! `paper_n165.ron` matches the guidance core's numbers; bad scenes get
+//! their message and exit code 2, never a panic or a hang.
+
+use std::path::Path;
+use std::process::Command;
+
+use nalgebra::Vector3;
+use pn_avoid::guidance::{
+    DEFAULT_CONVERGENCE_TOLERANCE, EncounterConfig, ManeuverConfig, ObstacleState, OverloadLimit,
+    UavState, simulate_encounter,
+};
+
+const BIN: &str = env!("CARGO_BIN_EXE_pn-avoid");
+
+#[test]
+fn every_scene_loads_and_runs() {
+    let mut n = 0;
+    for entry in std::fs::read_dir("scenes").unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "ron") {
+            continue;
+        }
+        let mut scene = pn_avoid::scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        // big scenes: a shortened run
+        scene.steps = scene.steps.min(200);
+        let s = pn_avoid::report::run(&scene, |_, _| {});
+        assert!(s.steps > 0 && !s.uavs.is_empty(), "{}", path.display());
+        n += 1;
+    }
+    assert!(n >= 6, "only {n} scenes");
+}
+
+#[test]
+fn paper_n165_summary_matches_the_guidance_core() {
+    let out = std::env::temp_dir().join(format!("pn-avoid-test-{}", std::process::id()));
+    let st = Command::new(BIN)
+        .args(["run", "scenes/paper_n165.ron", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        st.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&st.stderr)
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let core = simulate_encounter(
+        UavState::new(
+            Vector3::zeros(),
+            244.0,
+            137f64.to_radians(),
+            35f64.to_radians(),
+        ),
+        ObstacleState::still(Vector3::new(-10e3, 10e3, 10e3)),
+        2000.0,
+        &EncounterConfig {
+            maneuver: ManeuverConfig {
+                gain: 165.0,
+                limit: OverloadLimit::new(5.0),
+                convergence_tolerance: DEFAULT_CONVERGENCE_TOLERANCE,
+            },
+            dt: 0.01,
+            duration: 100.0,
+            horizon: f64::INFINITY,
+        },
+    )
+    .unwrap()
+    .summary;
+    let u = &v["uavs"][0];
+    let m = &u["maneuvers"][0];
+    let close = |a: f64, b: f64, tol: f64, what: &str| {
+        assert!((a - b).abs() <= tol, "{what}: summary {a} vs core {b}");
+    };
+    assert_eq!(v["collisions"], 0);
+    assert_eq!(m["plane"], "horizontal");
+    assert_eq!(m["side"], "left");
+    close(m["gain_n"].as_f64().unwrap(), 165.0, 0.0, "gain");
+    // the plugin reproduces the core bit for bit; the summary prints them
+    close(
+        u["peak_overload_g"].as_f64().unwrap(),
+        core.peak_overload.0,
+        1e-12,
+        "peak overload",
+    );
+    close(
+        u["peak_overload_time_s"].as_f64().unwrap(),
+        core.peak_overload.1,
+        1e-12,
+        "its time",
+    );
+    let mc = core.maneuver.unwrap();
+    close(
+        m["converged_s"].as_f64().unwrap(),
+        mc.converged.unwrap(),
+        1e-9,
+        "converged",
+    );
+    close(m["end_s"].as_f64().unwrap(), mc.end.unwrap(), 1e-9, "end");
+    close(
+        u["final_heading_deg"].as_f64().unwrap(),
+        core.final_uav.heading.to_degrees(),
+        1e-9,
+        "final heading",
+    );
+    // the verifier's 3-D minimum against the core's (refined within the
+    // step by both; independent computations)
+    let e = &v["encounters"][0];
+    close(
+        e["min_distance_m"].as_f64().unwrap(),
+        core.min_distance.0,
+        1e-6,
+        "min distance",
+    );
+    assert_eq!(e["verdict"], "tangent_miss");
+    let _ = std::fs::remove_dir_all(out);
+}
+
+fn run_bad(name: &str, bytes: &[u8]) -> (Option<i32>, String) {
+    let dir = std::env::temp_dir().join(format!("pn-avoid-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.ron"));
+    std::fs::write(&path, bytes).unwrap();
+    let out = Command::new(BIN)
+        .args(["run"])
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn bad_scenes_get_a_message_and_exit_code_2() {
+    let good = std::fs::read_to_string("scenes/paper_n2_6.ron").unwrap();
+    let deep = format!("{}{}", "(".repeat(10_000), ")".repeat(10_000));
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("syntax", good.replace("dt_s: 0.01,", "dt_s: 0.01 0.02,").into_bytes(), ":"),
+        ("truncated", good.as_bytes()[..good.len() / 2].to_vec(), ":"),
+        ("unknown_field", good.replace("dt_s:", "dt_seconds:").into_bytes(), "dt_seconds"),
+        ("wrong_type", good.replace("speed_mps: 244.0", "speed_mps: \"fast\"").into_bytes(), ":"),
+        ("nan", good.replace("speed_mps: 244.0", "speed_mps: NaN").into_bytes(), "speed_mps"),
+        ("negative_radius", good.replace("radius_m: 2000.0", "radius_m: -2000.0").into_bytes(), "radius_m"),
+        (
+            "duplicate_name",
+            good.replace("(name: \"obstacle\"", "(name: \"uav\"").into_bytes(),
+            "duplicate",
+        ),
+        (
+            "uav_inside_obstacle",
+            good.replace("(-10000.0, 10000.0, 10000.0)", "(100.0, 0.0, 0.0)").into_bytes(),
+            "inside",
+        ),
+        ("zero_speed", good.replace("speed_mps: 244.0", "speed_mps: 0.0").into_bytes(), "speed_mps"),
+        ("zero_dt", good.replace("dt_s: 0.01", "dt_s: 0.0").into_bytes(), "dt_s"),
+        ("negative_dt", good.replace("dt_s: 0.01", "dt_s: -1.0").into_bytes(), "dt_s"),
+        (
+            "absurd_count",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, generators: [CrossingFlows(uavs: 999999999999, obstacles: 1, seed: 1, block_m: 10.0, speed_mps: 1.0)])".to_vec(),
+            "limit",
+        ),
+        ("absurd_duration", good.replace("duration_s: 100.0", "duration_s: 1e15").into_bytes(), "limit"),
+        ("bad_gain", good.replace("Fixed(2.6)", "Fixed(1.5)").into_bytes(), "gain"),
+        ("empty", Vec::new(), ":"),
+        ("binary", vec![0xff, 0xfe, 0x00, 0x13, 0x80, 0x81], "not a text file"),
+        ("deep_nesting", deep.into_bytes(), ":"),
+    ];
+    for (name, bytes, needle) in cases {
+        let (code, err) = run_bad(name, &bytes);
+        assert_eq!(code, Some(2), "{name}: exit {code:?}, stderr {err}");
+        assert!(
+            err.contains(needle),
+            "{name}: message `{err}` lacks `{needle}`"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+        println!("{name:>20}: {}", err.trim());
+    }
+    // a missing file
+    let out = Command::new(BIN)
+        .args(["run", "no/such/scene.ron"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    // usage errors
+    let out = Command::new(BIN).args(["fly"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(Path::new("scenes").is_dir());
+}
