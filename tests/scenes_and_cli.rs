@@ -192,3 +192,66 @@ fn bad_scenes_get_a_message_and_exit_code_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(Path::new("scenes").is_dir());
 }
+
+#[test]
+fn check_and_gains_print_the_paper_analysis() {
+    let out = Command::new(BIN)
+        .args(["check", "scenes/paper_n165.ron", "--json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let r = &v["uavs"][0];
+    assert_eq!(r["threat"], "obstacle");
+    assert_eq!(r["plane"], "horizontal");
+    assert_eq!(r["side"], "left");
+    assert!((r["eps1_deg"].as_f64().unwrap() - 8.1301).abs() < 1e-4);
+    assert!((r["n_max"].as_f64().unwrap() - 160.914).abs() < 1e-3);
+    assert_eq!(r["n_min"].as_f64().unwrap(), 2.0);
+    let out = Command::new(BIN)
+        .args([
+            "gains",
+            "--speed-mps",
+            "244",
+            "--heading-deg",
+            "137",
+            "--flight-path-deg",
+            "35",
+            "--obstacle-m=-10000,10000,10000",
+            "--radius-m",
+            "2000",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let g: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(g["uavs"][0]["n_max"], r["n_max"]);
+    assert!((g["uavs"][0]["t_max_s"].as_f64().unwrap() - 70.044).abs() < 1e-3);
+    // bad input: a zero radius, a short vector
+    for args in [
+        &[
+            "gains",
+            "--speed-mps",
+            "244",
+            "--heading-deg",
+            "0",
+            "--obstacle-m=100,0,0",
+            "--radius-m",
+            "0",
+        ][..],
+        &[
+            "gains",
+            "--speed-mps",
+            "244",
+            "--heading-deg",
+            "0",
+            "--obstacle-m=100,0",
+            "--radius-m",
+            "5",
+        ][..],
+    ] {
+        let out = Command::new(BIN).args(args).output().unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+    }
+}

@@ -32,6 +32,48 @@ enum Command {
         #[arg(long)]
         summary: Option<String>,
     },
+    /// Validate a scene and print, for each UAV against its first threat,
+    /// the geometry, the collision check and the gain bounds.
+    Check {
+        /// The scene file (RON).
+        scene: PathBuf,
+        /// Print JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+    },
+    /// N_min, N_max and t_max for one UAV against one obstacle.
+    Gains {
+        /// UAV speed, m/s.
+        #[arg(long)]
+        speed_mps: f64,
+        /// UAV heading, degrees.
+        #[arg(long)]
+        heading_deg: f64,
+        /// UAV flight-path angle, degrees.
+        #[arg(long, default_value_t = 0.0)]
+        flight_path_deg: f64,
+        /// Obstacle centre relative to the UAV, m: X,Y,Z.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        obstacle_m: Vec<f64>,
+        /// Obstacle velocity, m/s: X,Y,Z (default still).
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        obstacle_velocity_mps: Vec<f64>,
+        /// Expanded radius R_p = r_obs + r_uav, m.
+        #[arg(long)]
+        radius_m: f64,
+        /// Maximum overload, g.
+        #[arg(long, default_value_t = 5.0)]
+        max_overload_g: f64,
+        /// Gravity, m/s².
+        #[arg(long, default_value_t = pn_avoid::guidance::STANDARD_GRAVITY)]
+        gravity_mps2: f64,
+        /// Convergence tolerance (its sine is ε of eq. 23), degrees.
+        #[arg(long, default_value_t = 0.1)]
+        tolerance_deg: f64,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -49,6 +91,150 @@ fn main() -> ExitCode {
             out,
             summary,
         } => run(scene, out, summary),
+        Command::Check { scene, json } => check(scene, json),
+        Command::Gains {
+            speed_mps,
+            heading_deg,
+            flight_path_deg,
+            obstacle_m,
+            obstacle_velocity_mps,
+            radius_m,
+            max_overload_g,
+            gravity_mps2,
+            tolerance_deg,
+            json,
+        } => gains(
+            speed_mps,
+            heading_deg,
+            flight_path_deg,
+            &obstacle_m,
+            &obstacle_velocity_mps,
+            radius_m,
+            max_overload_g,
+            gravity_mps2,
+            tolerance_deg,
+            json,
+        ),
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn gains(
+    speed_mps: f64,
+    heading_deg: f64,
+    flight_path_deg: f64,
+    obstacle_m: &[f64],
+    obstacle_velocity_mps: &[f64],
+    radius_m: f64,
+    max_overload_g: f64,
+    gravity_mps2: f64,
+    tolerance_deg: f64,
+    json: bool,
+) -> ExitCode {
+    use nalgebra::Vector3;
+    use pn_avoid::guidance::{ObstacleState, OverloadLimit, UavState};
+    let velocity = if obstacle_velocity_mps.is_empty() {
+        &[0.0, 0.0, 0.0][..]
+    } else {
+        obstacle_velocity_mps
+    };
+    if obstacle_m.len() != 3 || velocity.len() != 3 {
+        eprintln!("error: --obstacle-m and --obstacle-velocity-mps take X,Y,Z");
+        return ExitCode::from(2);
+    }
+    let v3 = |v: &[f64]| Vector3::new(v[0], v[1], v[2]);
+    let uav = UavState::new(
+        Vector3::zeros(),
+        speed_mps,
+        heading_deg.to_radians(),
+        flight_path_deg.to_radians(),
+    );
+    let obs = ObstacleState::moving(v3(obstacle_m), v3(velocity));
+    let limit = OverloadLimit::new(max_overload_g).with_gravity(gravity_mps2);
+    match pn_avoid::report::check_row(
+        "uav",
+        &uav,
+        "obstacle",
+        &obs,
+        radius_m,
+        f64::INFINITY,
+        &limit,
+        tolerance_deg.to_radians(),
+    ) {
+        Ok(row) => {
+            print_rows(&[row], json);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_rows(rows: &[pn_avoid::report::CheckRow], json: bool) {
+    if json {
+        let v = serde_json::json!({ "uavs": rows });
+        println!("{}", serde_json::to_string_pretty(&v).expect("serialises"));
+        return;
+    }
+    let f = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+    println!(
+        "{:<12} {:<12} {:>9} {:>9} {:>8} {:>8} {:>6} {:>6} {:>10} {:>5} {:>9} {:>8} {:>11} {:>8} {:>7} {:>9}",
+        "uav",
+        "threat",
+        "σ1 °",
+        "σ2 °",
+        "ε1 °",
+        "ε2 °",
+        "eq1-2",
+        "3-D",
+        "plane",
+        "side",
+        "θ0 °",
+        "η0 °",
+        "tangent m",
+        "t_max s",
+        "N_min",
+        "N_max"
+    );
+    for r in rows {
+        println!(
+            "{:<12} {:<12} {:>9.4} {:>9.4} {:>8} {:>8.4} {:>6} {:>6} {:>10} {:>5} {:>9} {:>8} {:>11} {:>8} {:>7} {:>9}",
+            r.name,
+            r.threat,
+            r.sigma1_deg,
+            r.sigma2_deg,
+            f(r.eps1_deg),
+            r.eps2_deg,
+            r.planar_predicts_collision,
+            r.collision_predicted,
+            r.plane.unwrap_or("-"),
+            r.side.unwrap_or("-"),
+            f(r.avoidance_angle_deg),
+            f(r.eta0_deg),
+            f(r.tangent_length_m),
+            f(r.t_max_s),
+            f(r.n_min),
+            f(r.n_max)
+        );
+    }
+}
+
+fn check(path: PathBuf, json: bool) -> ExitCode {
+    match pn_avoid::scene::load(&path) {
+        Ok(scene) => {
+            let rows = pn_avoid::report::check_scene(&scene);
+            print_rows(&rows, json);
+            if !json && !scene.generators.is_empty() {
+                println!("(generated bodies are not checked)");
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::from(2)
+        }
     }
 }
 
