@@ -255,3 +255,21 @@ fn check_and_gains_print_the_paper_analysis() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
     }
 }
+
+#[test]
+fn summary_is_byte_identical_across_thread_counts() {
+    let base = std::env::temp_dir().join(format!("pn-avoid-threads-{}", std::process::id()));
+    let mut outputs = vec![];
+    for t in ["1", "2"] {
+        let dir = base.join(t);
+        let st = Command::new(BIN)
+            .args(["run", "scenes/crossing_flows_1000.ron", "--threads", t, "--out"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert_eq!(st.status.code(), Some(0), "{}", String::from_utf8_lossy(&st.stderr));
+        outputs.push(std::fs::read(dir.join("summary.json")).unwrap());
+    }
+    assert!(outputs[0] == outputs[1], "summary.json differs between 1 and 2 threads");
+    let _ = std::fs::remove_dir_all(base);
+}

@@ -31,6 +31,10 @@ enum Command {
         /// Also write the summary here (`-` for standard output).
         #[arg(long)]
         summary: Option<String>,
+        /// Worker threads for the parallel guidance (default: all cores).
+        /// The result is the same whatever the count.
+        #[arg(long)]
+        threads: Option<usize>,
     },
     /// Validate a scene and print, for each UAV against its first threat,
     /// the geometry, the collision check and the gain bounds.
@@ -90,7 +94,19 @@ fn main() -> ExitCode {
             scene,
             out,
             summary,
-        } => run(scene, out, summary),
+            threads,
+        } => {
+            if let Some(n) = threads {
+                if n == 0 {
+                    eprintln!("error: --threads must be at least 1");
+                    return ExitCode::from(2);
+                }
+                bevy_tasks::ComputeTaskPool::get_or_init(|| {
+                    bevy_tasks::TaskPoolBuilder::new().num_threads(n).build()
+                });
+            }
+            run(scene, out, summary)
+        }
         Command::Check { scene, json } => check(scene, json),
         Command::Gains {
             speed_mps,
