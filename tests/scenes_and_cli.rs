@@ -115,6 +115,13 @@ fn paper_n165_summary_matches_the_guidance_core() {
         "min distance",
     );
     assert_eq!(e["verdict"], "tangent_miss");
+    // trajectories.csv: header and one row per step (one UAV, 10 000 steps)
+    let traj = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
+    let mut lines = traj.lines();
+    assert_eq!(lines.next(), Some(pn_avoid::report::TRAJECTORY_HEADER.trim_end()));
+    let rows: Vec<&str> = lines.collect();
+    assert_eq!(rows.len(), 10_000);
+    assert!(rows[0].starts_with("0,uav,0,0,0,244,137,35,143.13"), "{}", rows[0]);
     let _ = std::fs::remove_dir_all(out);
 }
 
@@ -263,13 +270,27 @@ fn summary_is_byte_identical_across_thread_counts() {
     for t in ["1", "2"] {
         let dir = base.join(t);
         let st = Command::new(BIN)
-            .args(["run", "scenes/crossing_flows_1000.ron", "--threads", t, "--out"])
+            .args([
+                "run",
+                "scenes/crossing_flows_1000.ron",
+                "--threads",
+                t,
+                "--out",
+            ])
             .arg(&dir)
             .output()
             .unwrap();
-        assert_eq!(st.status.code(), Some(0), "{}", String::from_utf8_lossy(&st.stderr));
+        assert_eq!(
+            st.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
         outputs.push(std::fs::read(dir.join("summary.json")).unwrap());
     }
-    assert!(outputs[0] == outputs[1], "summary.json differs between 1 and 2 threads");
+    assert!(
+        outputs[0] == outputs[1],
+        "summary.json differs between 1 and 2 threads"
+    );
     let _ = std::fs::remove_dir_all(base);
 }

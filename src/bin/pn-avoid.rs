@@ -21,7 +21,8 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Run a scene; write DIR/summary.json and DIR/encounters.csv.
+    /// Run a scene; write DIR/summary.json, DIR/trajectories.csv and
+    /// DIR/encounters.csv.
     Run {
         /// The scene file (RON).
         scene: PathBuf,
@@ -31,6 +32,11 @@ enum Command {
         /// Also write the summary here (`-` for standard output).
         #[arg(long)]
         summary: Option<String>,
+        /// Write a trajectory row per UAV every this many steps; 0: no
+        /// trajectories.csv (default: 1 for scenes of up to 100 listed
+        /// UAVs, else 0 — 10 000 UAVs every step would be gigabytes).
+        #[arg(long)]
+        trajectory_every: Option<u64>,
         /// Worker threads for the parallel guidance (default: all cores).
         /// The result is the same whatever the count.
         #[arg(long)]
@@ -94,6 +100,7 @@ fn main() -> ExitCode {
             scene,
             out,
             summary,
+            trajectory_every,
             threads,
         } => {
             if let Some(n) = threads {
@@ -105,7 +112,7 @@ fn main() -> ExitCode {
                     bevy_tasks::TaskPoolBuilder::new().num_threads(n).build()
                 });
             }
-            run(scene, out, summary)
+            run(scene, out, summary, trajectory_every)
         }
         Command::Check { scene, json } => check(scene, json),
         Command::Gains {
@@ -254,7 +261,7 @@ fn check(path: PathBuf, json: bool) -> ExitCode {
     }
 }
 
-fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>) -> ExitCode {
+fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>, every: Option<u64>) -> ExitCode {
     let scene = match pn_avoid::scene::load(&path) {
         Ok(s) => s,
         Err(e) => {
@@ -267,7 +274,40 @@ fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>) -> ExitCode {
         "{}: {} steps of {} s, {} listed bodies",
         scene.name, scene.steps, scene.config.dt, bodies
     );
-    let summary = pn_avoid::report::run(&scene, |_, _| {});
+    if let Err(e) = std::fs::create_dir_all(&out) {
+        eprintln!("error: cannot create {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    let listed = scene.uavs.len() + scene.generators.iter().map(|g| g.uavs).sum::<usize>();
+    let every = every.unwrap_or(if listed <= 100 { 1 } else { 0 });
+    let mut writer = if every > 0 {
+        match std::fs::File::create(out.join("trajectories.csv")) {
+            Ok(f) => Some(std::io::BufWriter::new(f)),
+            Err(e) => {
+                eprintln!("error: cannot write to {}: {e}", out.display());
+                return ExitCode::from(2);
+            }
+        }
+    } else {
+        eprintln!(
+            "(no trajectories.csv for {listed} UAVs; --trajectory-every K writes every K-th step)"
+        );
+        None
+    };
+    let sink = writer.as_mut().map(|w| w as &mut dyn std::io::Write);
+    let summary = match pn_avoid::report::run_with(&scene, sink, every, |_, _| {}) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: writing trajectories: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Some(w) = writer.as_mut()
+        && let Err(e) = std::io::Write::flush(w)
+    {
+        eprintln!("error: writing trajectories: {e}");
+        return ExitCode::from(2);
+    }
     let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
     if let Err(e) = std::fs::create_dir_all(&out)
         .and_then(|_| std::fs::write(out.join("summary.json"), &json))

@@ -93,7 +93,27 @@ pub struct Summary {
 
 /// Runs a scene to its end (its duration, or until every goal is reached
 /// when `until_goals`), calling `progress(step, steps)` after each step.
-pub fn run(scene: &Scene, mut progress: impl FnMut(u64, u64)) -> Summary {
+pub fn run(scene: &Scene, progress: impl FnMut(u64, u64)) -> Summary {
+    run_with(scene, None, 1, progress).expect("no trajectory writer, no I/O error")
+}
+
+/// Header of `trajectories.csv`.
+pub const TRAJECTORY_HEADER: &str = "t_s,name,x_m,y_m,z_m,speed_mps,heading_deg,flight_path_deg,theta_deg,eta_deg,overload_g,mode\n";
+
+/// [`run`], also writing one `trajectories.csv` row per UAV every `every`
+/// steps (at least 1) to `trajectory` (header [`TRAJECTORY_HEADER`]): the
+/// state at time t and the command computed from it (θ, η and overload of
+/// the manoeuvre, empty when there is none), until the UAV arrives.
+pub fn run_with(
+    scene: &Scene,
+    mut trajectory: Option<&mut dyn std::io::Write>,
+    every: u64,
+    mut progress: impl FnMut(u64, u64),
+) -> std::io::Result<Summary> {
+    let every = every.max(1);
+    if let Some(w) = trajectory.as_mut() {
+        w.write_all(TRAJECTORY_HEADER.as_bytes())?;
+    }
     let mut world = World::new();
     let mut schedule = Schedule::default();
     install(&mut world, &mut schedule, scene.config.clone()).expect("validated scene settings");
@@ -107,8 +127,46 @@ pub fn run(scene: &Scene, mut progress: impl FnMut(u64, u64)) -> Summary {
         uavs.iter().map(|(_, e)| (*e, (0.0, 0.0))).collect();
     let dt = scene.config.dt;
     let mut steps = 0;
+    let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
     while steps < scene.steps {
+        let record = trajectory.is_some() && steps % every == 0;
+        if record {
+            before.clear();
+            before.extend(uavs.iter().map(|(_, e)| {
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                (
+                    *world.get::<Motion>(*e).expect("UAV has Motion"),
+                    *world.get::<Flight>(*e).expect("UAV has Flight"),
+                    g.mode == Mode::Arrived,
+                )
+            }));
+        }
         schedule.run(&mut world);
+        if let Some(w) = trajectory.as_mut().filter(|_| record) {
+            let t0 = steps as f64 * dt;
+            let deg = |x: Option<f64>| x.map_or(String::new(), |v| v.to_degrees().to_string());
+            for ((n, e), (m, f, arrived)) in uavs.iter().zip(&before) {
+                if *arrived {
+                    continue;
+                }
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                let p = m.position;
+                writeln!(
+                    w,
+                    "{t0},{n},{},{},{},{},{},{},{},{},{},{:?}",
+                    p.x,
+                    p.y,
+                    p.z,
+                    f.speed,
+                    f.heading.to_degrees(),
+                    f.flight_path.to_degrees(),
+                    deg(g.theta),
+                    deg(g.eta),
+                    g.overload,
+                    g.mode
+                )?;
+            }
+        }
         steps += 1;
         let t = steps as f64 * dt;
         let mut all_arrived = true;
@@ -197,7 +255,7 @@ pub fn run(scene: &Scene, mut progress: impl FnMut(u64, u64)) -> Summary {
             would_have_collided: r.would_have_collided,
         })
         .collect();
-    Summary {
+    Ok(Summary {
         scene: scene.name.clone(),
         dt_s: dt,
         steps,
@@ -205,7 +263,7 @@ pub fn run(scene: &Scene, mut progress: impl FnMut(u64, u64)) -> Summary {
         collisions: v.collisions(),
         uavs: uav_summaries,
         encounters,
-    }
+    })
 }
 
 /// The encounters as CSV text (header and one row each).
