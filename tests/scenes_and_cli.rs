@@ -118,10 +118,17 @@ fn paper_n165_summary_matches_the_guidance_core() {
     // trajectories.csv: header and one row per step (one UAV, 10 000 steps)
     let traj = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
     let mut lines = traj.lines();
-    assert_eq!(lines.next(), Some(pn_avoid::report::TRAJECTORY_HEADER.trim_end()));
+    assert_eq!(
+        lines.next(),
+        Some(pn_avoid::report::TRAJECTORY_HEADER.trim_end())
+    );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 10_000);
-    assert!(rows[0].starts_with("0,uav,0,0,0,244,137,35,143.13"), "{}", rows[0]);
+    assert!(
+        rows[0].starts_with("0,uav,0,0,0,244,137,35,143.13"),
+        "{}",
+        rows[0]
+    );
     let _ = std::fs::remove_dir_all(out);
 }
 

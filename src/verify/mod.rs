@@ -4,7 +4,7 @@
 //! It sees only what any observer could record — each body's centre,
 //! velocity and radius at every sample — and uses only parry's geometric
 //! queries on balls. It knows nothing of the guidance law (it imports
-//! neither `crate::guidance` nor `crate::sim`), so it can catch a wrong one.
+//! neither the guidance module nor the plugin), so it can catch a wrong one.
 //!
 //! Every sample ([`Verifier::observe`]):
 //!
