@@ -388,24 +388,20 @@ pub fn check_row(
 pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
     use crate::guidance::{ObstacleState, OverloadLimit, UavState};
     use crate::sim::convert::to_na;
+    // scene obstacles move at constant velocity (waypoint paths are not
+    // written in scene files)
+    let velocity = |o: &crate::sim::Obstacle| match o.path {
+        crate::sim::ObstaclePath::Constant(v) => to_na(v),
+        crate::sim::ObstaclePath::Waypoints { .. } => nalgebra::Vector3::zeros(),
+    };
     let mut bodies: Vec<(String, ObstacleState, f64)> = scene
         .obstacles
         .iter()
         .map(|(n, b)| {
-            (
-                n.clone(),
-                ObstacleState::still(to_na(b.motion.position)),
-                b.obstacle.radius,
-            )
+            let o = ObstacleState::moving(to_na(b.motion.position), velocity(&b.obstacle));
+            (n.clone(), o, b.obstacle.radius)
         })
         .collect();
-    for (n, b) in &scene.obstacles {
-        if let crate::sim::ObstaclePath::Constant(v) = b.obstacle.path
-            && let Some(x) = bodies.iter_mut().find(|x| &x.0 == n)
-        {
-            x.1.velocity = to_na(v);
-        }
-    }
     for (n, b) in &scene.uavs {
         bodies.push((
             n.clone(),

@@ -30,10 +30,10 @@
 //! 1. `Sync`: rapier bodies for newly spawned UAVs and obstacles (a
 //!    kinematic, velocity-based body with a ball collider each), removal for
 //!    despawned ones and for UAVs that reached their goal.
-//! 2. `Sense`: each UAV's [`Neighbors`] from rapier's broad-phase BVH — the
-//!    colliders whose BVH box meets the cube of half-side
-//!    [`SimConfig::sensing_range`] around it, kept if their centre is within
-//!    that range. Never an all-pairs loop.
+//! 2. `Sense`: each UAV's [`Neighbors`] — the bodies whose centre is within
+//!    [`SimConfig::sensing_range`] — from rapier's broad-phase BVH, queried
+//!    every [`SimConfig::sense_every`] steps with a speed-bounded reach and
+//!    filtered at the current positions in between. Never an all-pairs loop.
 //! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), threat selection,
 //!    the cone check and the PN command ([`guide`]).
 //! 4. `Actuate`: the commanded rates integrate each UAV's [`Flight`] over dt
