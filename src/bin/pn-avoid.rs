@@ -32,6 +32,9 @@ enum Command {
         /// Also write the summary here (`-` for standard output).
         #[arg(long)]
         summary: Option<String>,
+        /// Do not draw the plots.
+        #[arg(long)]
+        no_plots: bool,
         /// Write a trajectory row per UAV every this many steps; 0: no
         /// trajectories.csv (default: 1 for scenes of up to 100 listed
         /// UAVs, else 0 — 10 000 UAVs every step would be gigabytes).
@@ -101,6 +104,7 @@ fn main() -> ExitCode {
             out,
             summary,
             trajectory_every,
+            no_plots,
             threads,
         } => {
             if let Some(n) = threads {
@@ -112,7 +116,7 @@ fn main() -> ExitCode {
                     bevy_tasks::TaskPoolBuilder::new().num_threads(n).build()
                 });
             }
-            run(scene, out, summary, trajectory_every)
+            run(scene, out, summary, trajectory_every, no_plots)
         }
         Command::Check { scene, json } => check(scene, json),
         Command::Gains {
@@ -261,7 +265,61 @@ fn check(path: PathBuf, json: bool) -> ExitCode {
     }
 }
 
-fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>, every: Option<u64>) -> ExitCode {
+fn plot(
+    out: &std::path::Path,
+    summary: &pn_avoid::report::Summary,
+    scene: &pn_avoid::scene::Scene,
+    tracks: &[Vec<pn_avoid::report::plots::TrackPoint>],
+) -> Result<(), Box<dyn std::error::Error>> {
+    use pn_avoid::report::plots;
+    // per-UAV figures for (up to 10) UAVs that manoeuvred
+    for (u, track) in summary
+        .uavs
+        .iter()
+        .zip(tracks)
+        .filter(|(u, _)| !u.maneuvers.is_empty())
+        .take(10)
+    {
+        // the expanded circle of every still obstacle it came close to (a
+        // moving obstacle's circle has no single place to draw)
+        let uav_r = scene
+            .uavs
+            .iter()
+            .find(|(n, _)| *n == u.name)
+            .map_or(0.0, |(_, b)| b.uav.radius);
+        let circles: Vec<(f64, f64, f64)> = summary
+            .encounters
+            .iter()
+            .filter(|e| e.uav == u.name && e.verdict != "clear_miss")
+            .filter_map(|e| scene.obstacles.iter().find(|(n, _)| *n == e.other))
+            .filter(|(_, b)| {
+                b.obstacle.path == pn_avoid::sim::ObstaclePath::Constant(glam::DVec3::ZERO)
+            })
+            .map(|(_, b)| {
+                (
+                    b.motion.position.x,
+                    b.motion.position.y,
+                    b.obstacle.radius + uav_r,
+                )
+            })
+            .collect();
+        plots::uav_figures(out, &u.name, track, &circles)?;
+    }
+    let flat: Vec<Vec<[f64; 2]>> = tracks
+        .iter()
+        .map(|t| t.iter().map(|p| [p.position[0], p.position[1]]).collect())
+        .collect();
+    plots::overview(out, summary, &flat)?;
+    Ok(())
+}
+
+fn run(
+    path: PathBuf,
+    out: PathBuf,
+    summary_to: Option<String>,
+    every: Option<u64>,
+    no_plots: bool,
+) -> ExitCode {
     let scene = match pn_avoid::scene::load(&path) {
         Ok(s) => s,
         Err(e) => {
@@ -295,7 +353,15 @@ fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>, every: Option<u6
         None
     };
     let sink = writer.as_mut().map(|w| w as &mut dyn std::io::Write);
-    let summary = match pn_avoid::report::run_with(&scene, sink, every, |_, _| {}) {
+    let mut tracks = Vec::new();
+    let keep = (!no_plots).then_some(&mut tracks);
+    // plots need samples even when no trajectories.csv is written
+    let every = if every == 0 && !no_plots {
+        (scene.steps / 500).max(1)
+    } else {
+        every
+    };
+    let summary = match pn_avoid::report::run_with(&scene, sink, every, keep, |_, _| {}) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: writing trajectories: {e}");
@@ -319,6 +385,10 @@ fn run(path: PathBuf, out: PathBuf, summary_to: Option<String>, every: Option<u6
         })
     {
         eprintln!("error: cannot write to {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    if !no_plots && let Err(e) = plot(&out, &summary, &scene, &tracks) {
+        eprintln!("error: plotting: {e}");
         return ExitCode::from(2);
     }
     match summary_to.as_deref() {

@@ -1,5 +1,8 @@
-//! Running a scene and reporting it: the summary (JSON) and the encounters
-//! (CSV), built from the plugin's records and the verifier's.
+//! Running a scene and reporting it: the summary (JSON), the trajectories
+//! and encounters (CSV) and the plots ([`plots`]), built from the plugin's
+//! records and the verifier's.
+
+pub mod plots;
 
 use std::collections::HashMap;
 
@@ -70,6 +73,8 @@ pub struct EncounterSummary {
     pub verdict: &'static str,
     /// Flying straight on from first sight, they would have collided.
     pub would_have_collided: Option<bool>,
+    /// The UAV's position at the minimum, m.
+    pub uav_position_m: [f64; 3],
 }
 
 /// The run's summary.
@@ -94,7 +99,7 @@ pub struct Summary {
 /// Runs a scene to its end (its duration, or until every goal is reached
 /// when `until_goals`), calling `progress(step, steps)` after each step.
 pub fn run(scene: &Scene, progress: impl FnMut(u64, u64)) -> Summary {
-    run_with(scene, None, 1, progress).expect("no trajectory writer, no I/O error")
+    run_with(scene, None, 1, None, progress).expect("no trajectory writer, no I/O error")
 }
 
 /// Header of `trajectories.csv`.
@@ -108,6 +113,7 @@ pub fn run_with(
     scene: &Scene,
     mut trajectory: Option<&mut dyn std::io::Write>,
     every: u64,
+    mut tracks: Option<&mut Vec<Vec<plots::TrackPoint>>>,
     mut progress: impl FnMut(u64, u64),
 ) -> std::io::Result<Summary> {
     let every = every.max(1);
@@ -129,7 +135,7 @@ pub fn run_with(
     let mut steps = 0;
     let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
     while steps < scene.steps {
-        let record = trajectory.is_some() && steps % every == 0;
+        let record = (trajectory.is_some() || tracks.is_some()) && steps % every == 0;
         if record {
             before.clear();
             before.extend(uavs.iter().map(|(_, e)| {
@@ -142,6 +148,22 @@ pub fn run_with(
             }));
         }
         schedule.run(&mut world);
+        if let Some(tr) = tracks.as_mut().filter(|_| record) {
+            tr.resize(uavs.len(), Vec::new());
+            for (k, ((_, e), (m, f, arrived))) in uavs.iter().zip(&before).enumerate() {
+                if *arrived {
+                    continue;
+                }
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                tr[k].push(plots::TrackPoint {
+                    t: steps as f64 * dt,
+                    position: m.position.to_array(),
+                    heading_deg: f.heading.to_degrees(),
+                    theta_deg: g.theta.map(f64::to_degrees),
+                    overload_g: g.overload,
+                });
+            }
+        }
         if let Some(w) = trajectory.as_mut().filter(|_| record) {
             let t0 = steps as f64 * dt;
             let deg = |x: Option<f64>| x.map_or(String::new(), |v| v.to_degrees().to_string());
@@ -253,6 +275,7 @@ pub fn run_with(
             time_s: r.time,
             verdict: r.verdict.name(),
             would_have_collided: r.would_have_collided,
+            uav_position_m: r.positions.0.to_array(),
         })
         .collect();
     Ok(Summary {

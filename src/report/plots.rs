@@ -1,0 +1,244 @@
+//! PNG plots of a run (plotters, bitmap backend, the bundled DejaVu Sans font
+//! so no system font library is needed): for each UAV that manoeuvred, the
+//! paper's figures — avoidance-vector angle and heading against time
+//! (Fig. 7/11), normal overload against time (Fig. 8/12), the horizontal
+//! track with the obstacle circle (Fig. 14) — and a top-down overview of
+//! all tracks with the closest encounters marked.
+
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use super::Summary;
+
+/// One recorded sample of one UAV.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPoint {
+    /// Time, s.
+    pub t: f64,
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Heading, degrees.
+    pub heading_deg: f64,
+    /// Avoidance-vector angle θ, degrees, during a manoeuvre.
+    pub theta_deg: Option<f64>,
+    /// Commanded normal overload, g.
+    pub overload_g: f64,
+}
+
+static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+
+fn init_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+        (a.min(x), b.max(x))
+    });
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-9);
+    (lo - pad, hi + pad)
+}
+
+/// Writes the per-UAV figures for `name`'s track; returns the files written.
+/// `circles` are (centre x, centre y, radius) in m, drawn on the track.
+pub fn uav_figures(
+    dir: &Path,
+    name: &str,
+    track: &[TrackPoint],
+    circles: &[(f64, f64, f64)],
+) -> PlotResult<Vec<PathBuf>> {
+    init_font();
+    let mut files = vec![];
+    // Fig. 7/11: θ and ψ against time
+    let f = dir.join(format!("{name}_heading.png"));
+    {
+        let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (t0, t1) = range(track.iter().map(|p| p.t));
+        let (a0, a1) = range(
+            track
+                .iter()
+                .flat_map(|p| [Some(p.heading_deg), p.theta_deg])
+                .flatten(),
+        );
+        let mut c = ChartBuilder::on(&root)
+            .caption(
+                format!("{name}: avoidance-vector angle and heading"),
+                ("sans-serif", 22),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1, a0..a1)?;
+        c.configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("angle (deg)")
+            .draw()?;
+        c.draw_series(LineSeries::new(
+            track.iter().map(|p| (p.t, p.heading_deg)),
+            &BLUE,
+        ))?
+        .label("heading ψ")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        c.draw_series(LineSeries::new(
+            track.iter().filter_map(|p| p.theta_deg.map(|a| (p.t, a))),
+            &RED,
+        ))?
+        .label("avoidance vector θ")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        c.configure_series_labels()
+            .border_style(BLACK)
+            .background_style(WHITE)
+            .draw()?;
+        root.present()?;
+    }
+    files.push(f);
+    // Fig. 8/12: normal overload against time
+    let f = dir.join(format!("{name}_overload.png"));
+    {
+        let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let (t0, t1) = range(track.iter().map(|p| p.t));
+        let (_, n1) = range(track.iter().map(|p| p.overload_g));
+        let mut c = ChartBuilder::on(&root)
+            .caption(
+                format!("{name}: commanded normal overload"),
+                ("sans-serif", 22),
+            )
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..t1, 0.0..n1.max(1e-3))?;
+        c.configure_mesh()
+            .x_desc("time (s)")
+            .y_desc("overload (g)")
+            .draw()?;
+        c.draw_series(LineSeries::new(
+            track.iter().map(|p| (p.t, p.overload_g)),
+            &BLUE,
+        ))?;
+        root.present()?;
+    }
+    files.push(f);
+    // Fig. 14: the horizontal track with the obstacle circles, equal axes
+    let f = dir.join(format!("{name}_track.png"));
+    {
+        let root = BitMapBackend::new(&f, (800, 800)).into_drawing_area();
+        root.fill(&WHITE)?;
+        let xs = track
+            .iter()
+            .map(|p| p.position[0])
+            .chain(circles.iter().flat_map(|c| [c.0 - c.2, c.0 + c.2]));
+        let ys = track
+            .iter()
+            .map(|p| p.position[1])
+            .chain(circles.iter().flat_map(|c| [c.1 - c.2, c.1 + c.2]));
+        let ((x0, x1), (y0, y1)) = (range(xs), range(ys));
+        let half = 0.5 * (x1 - x0).max(y1 - y0);
+        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        let mut c = ChartBuilder::on(&root)
+            .caption(format!("{name}: horizontal track"), ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(40)
+            .y_label_area_size(70)
+            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
+        c.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw()?;
+        for &(ox, oy, r) in circles {
+            let n = 200;
+            c.draw_series(LineSeries::new(
+                (0..=n).map(|k| {
+                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
+                    (ox + r * a.cos(), oy + r * a.sin())
+                }),
+                &RED,
+            ))?;
+        }
+        c.draw_series(LineSeries::new(
+            track.iter().map(|p| (p.position[0], p.position[1])),
+            &BLUE,
+        ))?;
+        root.present()?;
+    }
+    files.push(f);
+    Ok(files)
+}
+
+/// A top-down overview of every track (each a thin line), the closest
+/// encounters (orange) and any collision (red).
+pub fn overview(dir: &Path, summary: &Summary, tracks: &[Vec<[f64; 2]>]) -> PlotResult<PathBuf> {
+    init_font();
+    let f = dir.join("overview.png");
+    draw_overview(&f, summary, tracks)?;
+    Ok(f)
+}
+
+fn draw_overview(f: &Path, summary: &Summary, tracks: &[Vec<[f64; 2]>]) -> PlotResult<()> {
+    let root = BitMapBackend::new(f, (1000, 1000)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let ((x0, x1), (y0, y1)) = (
+        range(tracks.iter().flatten().map(|p| p[0])),
+        range(tracks.iter().flatten().map(|p| p[1])),
+    );
+    let half = 0.5 * (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let collisions = summary
+        .encounters
+        .iter()
+        .filter(|e| e.verdict == "collision")
+        .count();
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "{}: {} tracks, {} collisions",
+                summary.scene,
+                tracks.len(),
+                collisions
+            ),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
+    c.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw()?;
+    let line = RGBColor(70, 110, 200).mix(0.35);
+    for t in tracks {
+        c.draw_series(LineSeries::new(t.iter().map(|p| (p[0], p[1])), line))?;
+    }
+    let mut closest: Vec<_> = summary.encounters.iter().collect();
+    closest.sort_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m));
+    for e in closest.iter().take(10) {
+        let colour = if e.verdict == "collision" {
+            RED
+        } else {
+            RGBColor(255, 140, 0)
+        };
+        c.draw_series(std::iter::once(Circle::new(
+            (e.uav_position_m[0], e.uav_position_m[1]),
+            6,
+            colour.stroke_width(2),
+        )))?;
+    }
+    for e in summary
+        .encounters
+        .iter()
+        .filter(|e| e.verdict == "collision")
+    {
+        c.draw_series(std::iter::once(Cross::new(
+            (e.uav_position_m[0], e.uav_position_m[1]),
+            8,
+            RED.stroke_width(2),
+        )))?;
+    }
+    root.present()?;
+    Ok(())
+}
