@@ -129,6 +129,16 @@ fn paper_n165_summary_matches_the_guidance_core() {
         "{}",
         rows[0]
     );
+    // the plots: PNG files
+    for f in [
+        "uav_heading.png",
+        "uav_overload.png",
+        "uav_track.png",
+        "overview.png",
+    ] {
+        let bytes = std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{f} is not a PNG");
+    }
     let _ = std::fs::remove_dir_all(out);
 }
 
