@@ -98,7 +98,7 @@ pub enum GainSpec {
 }
 
 /// Guidance defaults.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct GuidanceSpec {
     /// Default gain policy (default `FromBounds(0.5)`).
@@ -122,7 +122,7 @@ pub struct GuidanceSpec {
 }
 
 /// Verifier settings.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VerifySpec {
     /// Verification radius, m (default 100).
@@ -331,14 +331,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             format!("{steps} steps exceeds the limit of {MAX_STEPS}"),
         ));
     }
-    let g = f.guidance.clone().unwrap_or(GuidanceSpec {
-        gain: None,
-        max_overload_g: None,
-        convergence_tolerance_deg: None,
-        horizon_s: None,
-        sensing_range_m: None,
-        margin: None,
-    });
+    let g = f.guidance.clone().unwrap_or_default();
     let defaults = SimConfig::default();
     let mut config = SimConfig {
         dt,
@@ -517,11 +510,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             ..CrossingFlows::default()
         });
     }
-    let vs = f.verify.unwrap_or(VerifySpec {
-        radius_m: None,
-        collision_tolerance_m: None,
-        tangent_band: None,
-    });
+    let vs = f.verify.unwrap_or_default();
     let vd = VerifyConfig::default();
     let verify = VerifyConfig {
         radius: vs
