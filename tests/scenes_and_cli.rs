@@ -32,6 +32,74 @@ fn every_scene_loads_and_runs() {
 }
 
 #[test]
+fn generators_make_what_they_say() {
+    let text = r#"(name: "g", dt_s: 0.1, duration_s: 1.0, generators: [
+        Ring(uavs: 12, radius_m: 1000.0, speed_mps: 20.0, seed: 1, centre_m: (0, 0, 100)),
+        Sphere(uavs: 500, radius_m: 2000.0, speed_mps: 30.0, seed: 2, jitter: 0.2),
+        Grid(counts: (3, 4, 2), spacing_m: 50.0, centre_m: (5000, 0, 0), heading_deg: 90,
+             distance_m: 1000.0, speed_mps: 25.0, seed: 3),
+        Obstacles(count: 200, seed: 4, min_m: (-1500, -1500, -1500), max_m: (1500, 1500, 1500),
+                  radius_m: (10, 30), speed_mps: (1, 5)),
+    ])"#;
+    let scene = pn_avoid::scene::parse("g.ron", text).unwrap();
+    assert_eq!(scene.uavs.len(), 12 + 500 + 24);
+    assert_eq!(scene.obstacles.len(), 200);
+    // ring and sphere: on the circle / sphere, flying to the antipode at
+    // their speed; grid: along the heading for its distance
+    for (name, b) in &scene.uavs {
+        let p = b.motion.position;
+        let goal = b.uav.goal.unwrap();
+        let v = b.flight.velocity();
+        let (centre, radius, speed) = if name.starts_with("gen0") {
+            (glam::DVec3::new(0.0, 0.0, 100.0), 1000.0, 20.0)
+        } else if name.starts_with("gen1") {
+            (glam::DVec3::ZERO, 2000.0, 30.0)
+        } else {
+            assert!((goal - p - glam::DVec3::new(0.0, 1000.0, 0.0)).length() < 1e-9);
+            assert!((v.length() - 25.0).abs() < 1e-9);
+            continue;
+        };
+        assert!(((p - centre).length() - radius).abs() < 1e-6, "{name}");
+        assert!((goal - (2.0 * centre - p)).length() < 1e-6, "{name}");
+        assert!((v.length() - speed).abs() < 1e-9);
+        assert!(
+            v.normalize().dot((goal - p).normalize()) > 1.0 - 1e-12,
+            "{name}"
+        );
+    }
+    // obstacles in their box, moving, clear of every UAV and of each other
+    let all: Vec<(glam::DVec3, f64)> = scene
+        .obstacles
+        .iter()
+        .map(|(_, o)| (o.motion.position, o.obstacle.radius))
+        .chain(
+            scene
+                .uavs
+                .iter()
+                .map(|(_, u)| (u.motion.position, u.uav.radius)),
+        )
+        .collect();
+    for (i, (_, o)) in scene.obstacles.iter().enumerate() {
+        let p = o.motion.position;
+        assert!(p.abs().max_element() <= 1500.0);
+        assert!((10.0..30.0).contains(&o.obstacle.radius));
+        for (j, (q, r)) in all.iter().enumerate() {
+            if i != j {
+                assert!(
+                    (p - *q).length() >= o.obstacle.radius + r,
+                    "{i} touches {j}"
+                );
+            }
+        }
+    }
+    // the same seed gives the same scene
+    let again = pn_avoid::scene::parse("g.ron", text).unwrap();
+    for (a, b) in scene.obstacles.iter().zip(&again.obstacles) {
+        assert_eq!(a.1.motion.position, b.1.motion.position);
+    }
+}
+
+#[test]
 fn paper_n165_summary_matches_the_guidance_core() {
     let out = std::env::temp_dir().join(format!("pn-avoid-test-{}", std::process::id()));
     let st = Command::new(BIN)
@@ -134,6 +202,7 @@ fn paper_n165_summary_matches_the_guidance_core() {
         "uav_heading.png",
         "uav_overload.png",
         "uav_track.png",
+        "uav_3d.png",
         "overview.png",
     ] {
         let bytes = std::fs::read(out.join(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
@@ -194,6 +263,26 @@ fn bad_scenes_get_a_message_and_exit_code_2() {
         ("empty", Vec::new(), ":"),
         ("binary", vec![0xff, 0xfe, 0x00, 0x13, 0x80, 0x81], "not a text file"),
         ("deep_nesting", deep.into_bytes(), ":"),
+        (
+            "sphere_too_dense",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, generators: [Sphere(uavs: 100000, radius_m: 100.0, speed_mps: 10.0, seed: 1)])".to_vec(),
+            "do not fit",
+        ),
+        (
+            "generator_unknown_field",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1, colour: 3)])".to_vec(),
+            "colour",
+        ),
+        (
+            "reversed_range",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, generators: [Obstacles(count: 3, seed: 1, min_m: (0, 0, 0), max_m: (10, 10, 10), radius_m: (5, 1), speed_mps: (0, 1))])".to_vec(),
+            "reversed",
+        ),
+        (
+            "generated_uav_inside_obstacle",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, obstacles: [(name: \"rock\", position_m: (1000, 0, 0), radius_m: 50)], generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1)])".to_vec(),
+            "gen0-uav0: field `position_m`: starts inside obstacle `rock`",
+        ),
     ];
     for (name, bytes, needle) in cases {
         let (code, err) = run_bad(name, &bytes);

@@ -253,8 +253,12 @@ fn check(path: PathBuf, json: bool) -> ExitCode {
         Ok(scene) => {
             let rows = pn_avoid::report::check_scene(&scene);
             print_rows(&rows, json);
-            if !json && !scene.generators.is_empty() {
-                println!("(generated bodies are not checked)");
+            let pairs = scene.uavs.len() * (scene.uavs.len() + scene.obstacles.len());
+            if !json && pairs > pn_avoid::report::CHECK_ALL_PAIRS {
+                println!(
+                    "(large scene: threats searched within the sensing range, {} m)",
+                    scene.config.sensing_range
+                );
             }
             ExitCode::SUCCESS
         }
@@ -287,7 +291,7 @@ fn plot(
             .iter()
             .find(|(n, _)| *n == u.name)
             .map_or(0.0, |(_, b)| b.uav.radius);
-        let circles: Vec<(f64, f64, f64)> = summary
+        let spheres: Vec<[f64; 4]> = summary
             .encounters
             .iter()
             .filter(|e| e.uav == u.name && e.verdict != "clear_miss")
@@ -296,14 +300,11 @@ fn plot(
                 b.obstacle.path == pn_avoid::sim::ObstaclePath::Constant(glam::DVec3::ZERO)
             })
             .map(|(_, b)| {
-                (
-                    b.motion.position.x,
-                    b.motion.position.y,
-                    b.obstacle.radius + uav_r,
-                )
+                let p = b.motion.position;
+                [p.x, p.y, p.z, b.obstacle.radius + uav_r]
             })
             .collect();
-        plots::uav_figures(out, &u.name, track, &circles)?;
+        plots::uav_figures(out, &u.name, track, &spheres)?;
     }
     let flat: Vec<Vec<[f64; 2]>> = tracks
         .iter()
@@ -336,7 +337,7 @@ fn run(
         eprintln!("error: cannot create {}: {e}", out.display());
         return ExitCode::from(2);
     }
-    let listed = scene.uavs.len() + scene.generators.iter().map(|g| g.uavs).sum::<usize>();
+    let listed = scene.uavs.len();
     let every = every.unwrap_or(if listed <= 100 { 1 } else { 0 });
     let mut writer = if every > 0 {
         match std::fs::File::create(out.join("trajectories.csv")) {
@@ -361,7 +362,19 @@ fn run(
     } else {
         every
     };
-    let summary = match pn_avoid::report::run_with(&scene, sink, every, keep, |_, _| {}) {
+    // a progress bar on a terminal; indicatif draws nothing when stderr is
+    // not one
+    let bar = indicatif::ProgressBar::new(scene.steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps (eta {eta})",
+        )
+        .expect("valid template"),
+    );
+    let result =
+        pn_avoid::report::run_with(&scene, sink, every, keep, |step, _| bar.set_position(step));
+    bar.finish_and_clear();
+    let summary = match result {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: writing trajectories: {e}");

@@ -404,10 +404,16 @@ pub fn check_row(
     Ok(row)
 }
 
-/// For each UAV listed in the scene, the check against its first threat:
-/// the listed body (obstacle or other UAV) with the smallest predicted time
-/// to closest approach, or, when none is predicted, the nearest. Generated
-/// bodies are not checked.
+/// Up to this many UAV × body pairs, [`check_scene`] looks at every pair;
+/// beyond it, only at bodies within the sensing range (as the simulation
+/// does).
+pub const CHECK_ALL_PAIRS: usize = 4_000_000;
+
+/// For each UAV of the scene (generated ones included), the check against
+/// its first threat: the body (obstacle or other UAV) with the smallest
+/// predicted time to closest approach, or, when none is predicted, the
+/// nearest. Bodies beyond the sensing range are considered only while the
+/// scene has at most [`CHECK_ALL_PAIRS`] UAV × body pairs.
 pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
     use crate::guidance::{ObstacleState, OverloadLimit, UavState};
     use crate::sim::convert::to_na;
@@ -432,8 +438,38 @@ pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
             b.uav.radius,
         ));
     }
+    // all pairs for small scenes; within the sensing range (as the
+    // simulation senses) when that would be too many
+    let all_pairs = scene.uavs.len().saturating_mul(bodies.len()) <= CHECK_ALL_PAIRS;
+    let cell = scene.config.sensing_range;
+    let key = |p: &nalgebra::Vector3<f64>| {
+        let c = p / cell;
+        (c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64)
+    };
+    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<usize>> = Default::default();
+    if !all_pairs {
+        for (i, (_, o, _)) in bodies.iter().enumerate() {
+            grid.entry(key(&o.position)).or_default().push(i);
+        }
+    }
     let mut rows = Vec::new();
     for (n, b) in &scene.uavs {
+        let candidates: Vec<usize> = if all_pairs {
+            (0..bodies.len()).collect()
+        } else {
+            let (x, y, z) = key(&to_na(b.motion.position));
+            let mut c = Vec::new();
+            for i in x - 1..=x + 1 {
+                for j in y - 1..=y + 1 {
+                    for k in z - 1..=z + 1 {
+                        c.extend(grid.get(&(i, j, k)).into_iter().flatten().copied());
+                    }
+                }
+            }
+            c.sort_unstable();
+            c.retain(|&i| (bodies[i].1.position - to_na(b.motion.position)).norm() <= cell);
+            c
+        };
         let uav = UavState::new(
             to_na(b.motion.position),
             b.flight.speed,
@@ -442,7 +478,7 @@ pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
         );
         let limit = OverloadLimit::new(b.uav.max_overload).with_gravity(scene.config.gravity);
         let mut best: Option<(bool, f64, CheckRow)> = None;
-        for (m, o, r) in bodies.iter().filter(|x| &x.0 != n) {
+        for (m, o, r) in candidates.iter().map(|&i| &bodies[i]).filter(|x| &x.0 != n) {
             let rp = (r + b.uav.radius) * (1.0 + scene.config.margin);
             let Ok(row) = check_row(
                 n,

@@ -2,7 +2,8 @@
 //! so no system font library is needed): for each UAV that manoeuvred, the
 //! paper's figures — avoidance-vector angle and heading against time
 //! (Fig. 7/11), normal overload against time (Fig. 8/12), the horizontal
-//! track with the obstacle circle (Fig. 14) — and a top-down overview of
+//! track with the obstacle circle (Fig. 14), the 3-D trajectory with the
+//! obstacle sphere (Fig. 9/13) — and a top-down overview of
 //! all tracks with the closest encounters marked.
 
 use std::path::{Path, PathBuf};
@@ -49,14 +50,18 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// Writes the per-UAV figures for `name`'s track; returns the files written.
-/// `circles` are (centre x, centre y, radius) in m, drawn on the track.
+/// `spheres` are the expanded obstacles (centre x, y, z and radius R_p, m),
+/// drawn as spheres on the 3-D trajectory and as circles on the horizontal
+/// track.
 pub fn uav_figures(
     dir: &Path,
     name: &str,
     track: &[TrackPoint],
-    circles: &[(f64, f64, f64)],
+    spheres: &[[f64; 4]],
 ) -> PlotResult<Vec<PathBuf>> {
     init_font();
+    let circles: Vec<(f64, f64, f64)> = spheres.iter().map(|s| (s[0], s[1], s[3])).collect();
+    let circles = &circles[..];
     let mut files = vec![];
     // Fig. 7/11: θ and ψ against time
     let f = dir.join(format!("{name}_heading.png"));
@@ -169,7 +174,109 @@ pub fn uav_figures(
         root.present()?;
     }
     files.push(f);
+    files.push(trajectory_3d(dir, name, track, spheres)?);
     Ok(files)
+}
+
+/// Fig. 9/13: the 3-D trajectory with the expanded obstacle spheres (a
+/// wireframe of parallels and meridians), equal scales, z up.
+fn trajectory_3d(
+    dir: &Path,
+    name: &str,
+    track: &[TrackPoint],
+    spheres: &[[f64; 4]],
+) -> PlotResult<PathBuf> {
+    let f = dir.join(format!("{name}_3d.png"));
+    draw_3d(&f, name, track, spheres)?;
+    Ok(f)
+}
+
+fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> PlotResult<()> {
+    let root = BitMapBackend::new(f, (900, 800)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let axis = |i: usize| {
+        range(
+            track
+                .iter()
+                .map(|p| p.position[i])
+                .chain(spheres.iter().flat_map(|s| [s[i] - s[3], s[i] + s[3]])),
+        )
+    };
+    let (x, y, z) = (axis(0), axis(1), axis(2));
+    let half = 0.5 * (x.1 - x.0).max(y.1 - y.0).max(z.1 - z.0);
+    let mid = |r: (f64, f64)| 0.5 * (r.0 + r.1);
+    let span = |r: (f64, f64)| mid(r) - half..mid(r) + half;
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!("{name}: 3-D trajectory (x, y, z in m; z up)"),
+            ("sans-serif", 22),
+        )
+        .margin(20)
+        // plotters' 3-D y axis is the vertical one: plot (x, z, y)
+        .build_cartesian_3d(span(x), span(z), span(y))?;
+    c.with_projection(|mut p| {
+        p.pitch = 0.5;
+        p.yaw = 0.7;
+        p.scale = 0.85;
+        p.into_matrix()
+    });
+    c.configure_axes()
+        .light_grid_style(BLACK.mix(0.1))
+        .max_light_lines(3)
+        .draw()?;
+    let n = 72;
+    let red = RED.mix(0.45);
+    for s in spheres {
+        let at = |lat: f64, lon: f64| {
+            (
+                s[0] + s[3] * lat.cos() * lon.cos(),
+                s[2] + s[3] * lat.sin(),
+                s[1] + s[3] * lat.cos() * lon.sin(),
+            )
+        };
+        for k in -3..=3 {
+            let lat = k as f64 * std::f64::consts::FRAC_PI_8;
+            c.draw_series(LineSeries::new(
+                (0..=n).map(|j| at(lat, j as f64 / n as f64 * std::f64::consts::TAU)),
+                red,
+            ))?;
+        }
+        for k in 0..8 {
+            let lon = k as f64 * std::f64::consts::FRAC_PI_4;
+            c.draw_series(LineSeries::new(
+                (0..=n).map(|j| {
+                    at(
+                        -std::f64::consts::FRAC_PI_2 + j as f64 / n as f64 * std::f64::consts::PI,
+                        lon,
+                    )
+                }),
+                red,
+            ))?;
+        }
+    }
+    // shadows on the floor, for depth
+    let floor = mid(z) - half;
+    for s in spheres {
+        c.draw_series(LineSeries::new(
+            (0..=n).map(|j| {
+                let a = j as f64 / n as f64 * std::f64::consts::TAU;
+                (s[0] + s[3] * a.cos(), floor, s[1] + s[3] * a.sin())
+            }),
+            RED.mix(0.25),
+        ))?;
+    }
+    c.draw_series(LineSeries::new(
+        track.iter().map(|p| (p.position[0], floor, p.position[1])),
+        BLACK.mix(0.3),
+    ))?;
+    c.draw_series(LineSeries::new(
+        track
+            .iter()
+            .map(|p| (p.position[0], p.position[2], p.position[1])),
+        BLUE.stroke_width(2),
+    ))?;
+    root.present()?;
+    Ok(())
 }
 
 /// A top-down overview of every track (each a thin line), the closest

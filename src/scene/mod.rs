@@ -21,7 +21,9 @@ use glam::DVec3;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::sim::scenarios::CrossingFlows;
+use crate::sim::scenarios::{
+    Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
+};
 use crate::sim::{
     Flight, GainPolicy, Obstacle, ObstacleBundle, SimConfig, Uav, UavBundle, Verification,
 };
@@ -178,8 +180,12 @@ pub struct ObstacleSpec {
     pub velocity_mps: Option<(f64, f64, f64)>,
 }
 
-/// A generator of many bodies.
+/// A generator of many bodies (see [`crate::sim::scenarios`]). Generated
+/// UAVs take the guidance defaults' gain and maximum overload, a radius of
+/// `uav_radius_m` (default 5 m) and speed limits of 0.5–1.5 × their speed;
+/// generated bodies are named `gen{k}-uav{i}` and `gen{k}-obs{i}`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum GeneratorSpec {
     /// Two perpendicular flows crossing a square with wandering obstacles
     /// ([`CrossingFlows`]).
@@ -195,6 +201,106 @@ pub enum GeneratorSpec {
         /// UAV speed, m/s.
         speed_mps: f64,
     },
+    /// UAVs evenly on a horizontal ring, each flying to the opposite point.
+    Ring {
+        /// UAVs.
+        uavs: usize,
+        /// Ring radius, m.
+        radius_m: f64,
+        /// UAV speed, m/s.
+        speed_mps: f64,
+        /// Seed of the jitter.
+        seed: u64,
+        /// Centre, m (default the origin).
+        #[serde(default)]
+        centre_m: Option<(f64, f64, f64)>,
+        /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
+        #[serde(default)]
+        jitter: Option<f64>,
+        /// UAV radius, m (default 5).
+        #[serde(default)]
+        uav_radius_m: Option<f64>,
+    },
+    /// UAVs evenly on a sphere, each flying to its antipode.
+    Sphere {
+        /// UAVs.
+        uavs: usize,
+        /// Sphere radius, m.
+        radius_m: f64,
+        /// UAV speed, m/s.
+        speed_mps: f64,
+        /// Seed of the jitter.
+        seed: u64,
+        /// Centre, m (default the origin).
+        #[serde(default)]
+        centre_m: Option<(f64, f64, f64)>,
+        /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
+        #[serde(default)]
+        jitter: Option<f64>,
+        /// UAV radius, m (default 5).
+        #[serde(default)]
+        uav_radius_m: Option<f64>,
+    },
+    /// A block of UAVs on a grid (across-track × along-track × vertical),
+    /// all flying along `heading_deg` for `distance_m`.
+    Grid {
+        /// Counts (across, along, vertical).
+        counts: (usize, usize, usize),
+        /// Spacing, m.
+        spacing_m: f64,
+        /// Block centre, m.
+        centre_m: (f64, f64, f64),
+        /// Heading, degrees.
+        heading_deg: f64,
+        /// Distance to each UAV's goal, m.
+        distance_m: f64,
+        /// UAV speed, m/s.
+        speed_mps: f64,
+        /// Seed of the jitter.
+        seed: u64,
+        /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
+        #[serde(default)]
+        jitter: Option<f64>,
+        /// UAV radius, m (default 5).
+        #[serde(default)]
+        uav_radius_m: Option<f64>,
+    },
+    /// Obstacles at random places in a box with random constant velocities,
+    /// clear of every body placed before them (so list them after the UAVs'
+    /// generators).
+    Obstacles {
+        /// Obstacles.
+        count: usize,
+        /// Seed.
+        seed: u64,
+        /// Lower corner of the box, m.
+        min_m: (f64, f64, f64),
+        /// Upper corner of the box, m.
+        max_m: (f64, f64, f64),
+        /// Radius range, m.
+        radius_m: (f64, f64),
+        /// Speed range, m/s.
+        speed_mps: (f64, f64),
+        /// Move only horizontally (default false: any 3-D direction).
+        #[serde(default)]
+        horizontal: Option<bool>,
+    },
+}
+
+impl GeneratorSpec {
+    /// Bodies it makes (an upper bound for `Obstacles`).
+    fn bodies(&self) -> usize {
+        match self {
+            GeneratorSpec::CrossingFlows {
+                uavs, obstacles, ..
+            } => uavs.saturating_add(*obstacles),
+            GeneratorSpec::Ring { uavs, .. } | GeneratorSpec::Sphere { uavs, .. } => *uavs,
+            GeneratorSpec::Grid { counts, .. } => {
+                counts.0.saturating_mul(counts.1).saturating_mul(counts.2)
+            }
+            GeneratorSpec::Obstacles { count, .. } => *count,
+        }
+    }
 }
 
 /// A scene file.
@@ -249,12 +355,10 @@ pub struct Scene {
     pub steps: u64,
     /// Stop once every goal is reached.
     pub until_goals: bool,
-    /// UAVs: name and bundle.
+    /// UAVs: name and bundle (generated ones included).
     pub uavs: Vec<(String, UavBundle)>,
-    /// Obstacles: name and bundle.
+    /// Obstacles: name and bundle (generated ones included).
     pub obstacles: Vec<(String, ObstacleBundle)>,
-    /// Generators.
-    pub generators: Vec<CrossingFlows>,
 }
 
 /// Reads, parses and validates a scene file.
@@ -395,11 +499,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     let generated: usize = f
         .generators
         .iter()
-        .map(
-            |GeneratorSpec::CrossingFlows {
-                 uavs, obstacles, ..
-             }| uavs.saturating_add(*obstacles),
-        )
+        .map(GeneratorSpec::bodies)
         .fold(0usize, |a, b| a.saturating_add(b));
     let total = f
         .uavs
@@ -466,19 +566,6 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         if let Some(goal) = u.goal_m {
             uav = uav.with_goal(finite3(&u.name, "goal_m", goal)?);
         }
-        for (name, o) in &obstacles {
-            let d = (o.motion.position - p).length();
-            let rp = o.obstacle.radius + u.radius_m;
-            if d <= rp {
-                return Err(bad(
-                    &u.name,
-                    "position_m",
-                    format!(
-                        "starts inside obstacle `{name}`'s expanded radius ({d:.3} m <= {rp:.3} m)"
-                    ),
-                ));
-            }
-        }
         let flight = Flight {
             speed,
             heading: u.heading_deg.to_radians(),
@@ -486,29 +573,227 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         };
         uavs.push((u.name.clone(), UavBundle::new(uav, p, flight)));
     }
-    let mut generators = Vec::new();
-    for (
-        k,
-        GeneratorSpec::CrossingFlows {
-            uavs: n,
-            obstacles: m,
-            seed,
-            block_m,
-            speed_mps,
-        },
-    ) in f.generators.iter().enumerate()
-    {
+    // generators, in order; `Obstacles` keeps clear of everything before it
+    let mut occupied = Occupancy::new(200.0);
+    for (_, o) in &obstacles {
+        occupied.insert(o.motion.position, o.obstacle.radius);
+    }
+    for (_, u) in &uavs {
+        occupied.insert(u.motion.position, u.uav.radius);
+    }
+    for (k, spec) in f.generators.iter().enumerate() {
         let who = format!("generators[{k}]");
-        generators.push(CrossingFlows {
-            uavs: *n,
-            obstacles: *m,
-            seed: *seed,
-            block: positive(&who, "block_m", *block_m)?,
-            speed: positive(&who, "speed_mps", *speed_mps)?,
-            max_overload: default_overload,
-            gain: gain_of(&who, None)?,
-            ..CrossingFlows::default()
-        });
+        let fleet = |speed: f64, radius: Option<f64>| -> Result<Fleet, SceneError> {
+            Ok(Fleet {
+                speed: positive(&who, "speed_mps", speed)?,
+                uav_radius: match radius {
+                    Some(r) => positive(&who, "uav_radius_m", r)?,
+                    None => Fleet::default().uav_radius,
+                },
+                max_overload: default_overload,
+                gain: gain_of(&who, None)?,
+            })
+        };
+        let jitter_of = |j: Option<f64>| match j {
+            None => Ok(0.0),
+            Some(j) if (0.0..=0.25).contains(&j) => Ok(j),
+            Some(j) => Err(bad(
+                &who,
+                "jitter",
+                format!("must be in [0, 0.25], got {j}"),
+            )),
+        };
+        let made = match spec {
+            GeneratorSpec::CrossingFlows {
+                uavs: n,
+                obstacles: m,
+                seed,
+                block_m,
+                speed_mps,
+            } => CrossingFlows {
+                uavs: *n,
+                obstacles: *m,
+                seed: *seed,
+                block: positive(&who, "block_m", *block_m)?,
+                speed: positive(&who, "speed_mps", *speed_mps)?,
+                max_overload: default_overload,
+                gain: gain_of(&who, None)?,
+                ..CrossingFlows::default()
+            }
+            .generate(),
+            GeneratorSpec::Ring {
+                uavs: n,
+                radius_m,
+                speed_mps,
+                seed,
+                centre_m,
+                jitter,
+                uav_radius_m,
+            }
+            | GeneratorSpec::Sphere {
+                uavs: n,
+                radius_m,
+                speed_mps,
+                seed,
+                centre_m,
+                jitter,
+                uav_radius_m,
+            } => {
+                let g = Antipodal {
+                    layout: if matches!(spec, GeneratorSpec::Ring { .. }) {
+                        Layout::Ring
+                    } else {
+                        Layout::Sphere
+                    },
+                    uavs: *n,
+                    radius: positive(&who, "radius_m", *radius_m)?,
+                    centre: finite3(&who, "centre_m", centre_m.unwrap_or_default())?,
+                    seed: *seed,
+                    jitter: jitter_of(*jitter)?,
+                    fleet: fleet(*speed_mps, *uav_radius_m)?,
+                };
+                let gap = g.spacing() * (1.0 - 2.0 * g.jitter);
+                if *n > 1 && gap <= 2.0 * g.fleet.uav_radius {
+                    return Err(bad(
+                        &who,
+                        "radius_m",
+                        format!(
+                            "{n} UAVs of radius {} m do not fit: spacing {gap:.3} m",
+                            g.fleet.uav_radius
+                        ),
+                    ));
+                }
+                g.generate()
+            }
+            GeneratorSpec::Grid {
+                counts,
+                spacing_m,
+                centre_m,
+                heading_deg,
+                distance_m,
+                speed_mps,
+                seed,
+                jitter,
+                uav_radius_m,
+            } => {
+                if !heading_deg.is_finite() {
+                    return Err(bad(
+                        &who,
+                        "heading_deg",
+                        format!("must be finite, got {heading_deg}"),
+                    ));
+                }
+                let g = Grid {
+                    counts: [counts.0, counts.1, counts.2],
+                    spacing: positive(&who, "spacing_m", *spacing_m)?,
+                    centre: finite3(&who, "centre_m", *centre_m)?,
+                    heading: heading_deg.to_radians(),
+                    distance: positive(&who, "distance_m", *distance_m)?,
+                    seed: *seed,
+                    jitter: jitter_of(*jitter)?,
+                    fleet: fleet(*speed_mps, *uav_radius_m)?,
+                };
+                let gap = g.spacing * (1.0 - 2.0 * g.jitter);
+                if g.len() > 1 && gap <= 2.0 * g.fleet.uav_radius {
+                    return Err(bad(
+                        &who,
+                        "spacing_m",
+                        format!(
+                            "UAVs of radius {} m do not fit: spacing {gap:.3} m",
+                            g.fleet.uav_radius
+                        ),
+                    ));
+                }
+                g.generate()
+            }
+            GeneratorSpec::Obstacles {
+                count,
+                seed,
+                min_m,
+                max_m,
+                radius_m,
+                speed_mps,
+                horizontal,
+            } => {
+                let min = finite3(&who, "min_m", *min_m)?;
+                let max = finite3(&who, "max_m", *max_m)?;
+                if !min.cmplt(max).all() {
+                    return Err(bad(
+                        &who,
+                        "max_m",
+                        format!("must exceed min_m on every axis, got {min_m:?} .. {max_m:?}"),
+                    ));
+                }
+                let r0 = positive(&who, "radius_m", radius_m.0)?;
+                let r1 = positive(&who, "radius_m", radius_m.1)?;
+                let s_ok = |s: f64| s.is_finite() && s >= 0.0;
+                if r0 > r1 {
+                    return Err(bad(
+                        &who,
+                        "radius_m",
+                        format!("range {radius_m:?} is reversed"),
+                    ));
+                }
+                if !(s_ok(speed_mps.0) && s_ok(speed_mps.1) && speed_mps.0 <= speed_mps.1) {
+                    return Err(bad(
+                        &who,
+                        "speed_mps",
+                        format!("must be a range of finite speeds >= 0, got {speed_mps:?}"),
+                    ));
+                }
+                ObstacleBox {
+                    count: *count,
+                    min,
+                    max,
+                    radius: (r0, r1),
+                    speed: *speed_mps,
+                    horizontal: horizontal.unwrap_or(false),
+                    seed: *seed,
+                }
+                .generate(&mut occupied)
+            }
+        };
+        // ObstacleBox already registered its own obstacles
+        if !matches!(spec, GeneratorSpec::Obstacles { .. }) {
+            for o in &made.obstacles {
+                occupied.insert(o.motion.position, o.obstacle.radius);
+            }
+            for u in &made.uavs {
+                occupied.insert(u.motion.position, u.uav.radius);
+            }
+        }
+        obstacles.extend(
+            made.obstacles
+                .into_iter()
+                .enumerate()
+                .map(|(i, b)| (format!("gen{k}-obs{i}"), b)),
+        );
+        uavs.extend(
+            made.uavs
+                .into_iter()
+                .enumerate()
+                .map(|(i, b)| (format!("gen{k}-uav{i}"), b)),
+        );
+    }
+    // no UAV may start inside an obstacle's expanded radius
+    let mut obstacle_grid = Occupancy::new(200.0);
+    for (_, o) in &obstacles {
+        obstacle_grid.insert(o.motion.position, o.obstacle.radius);
+    }
+    for (name, u) in &uavs {
+        let p = u.motion.position;
+        if let Some((q, r, i)) = obstacle_grid.touching(p, u.uav.radius) {
+            let d = (q - p).length();
+            let rp = r + u.uav.radius;
+            return Err(bad(
+                name,
+                "position_m",
+                format!(
+                    "starts inside obstacle `{}`'s expanded radius ({d:.3} m < {rp:.3} m)",
+                    obstacles[i].0
+                ),
+            ));
+        }
     }
     let vs = f.verify.unwrap_or_default();
     let vd = VerifyConfig::default();
@@ -537,7 +822,6 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         until_goals: f.until_goals,
         uavs,
         obstacles,
-        generators,
     })
 }
 
@@ -548,31 +832,17 @@ impl Scene {
     /// are named `gen{k}-uav{i}` / `gen{k}-obs{i}`).
     pub fn spawn(&self, world: &mut World) -> (Named, Named) {
         world.resource_mut::<Verification>().verifier.config = self.verify;
-        let mut obstacles: Vec<(String, Entity)> = self
-            .obstacles
-            .iter()
-            .map(|(n, b)| (n.clone(), world.spawn(b.clone()).id()))
-            .collect();
-        let mut uavs: Vec<(String, Entity)> = self
-            .uavs
-            .iter()
-            .map(|(n, b)| (n.clone(), world.spawn(b.clone()).id()))
-            .collect();
-        for (k, g) in self.generators.iter().enumerate() {
-            let (new_uavs, new_obs) = g.spawn_all(world);
-            uavs.extend(
-                new_uavs
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, e)| (format!("gen{k}-uav{i}"), e)),
-            );
-            obstacles.extend(
-                new_obs
-                    .into_iter()
-                    .enumerate()
-                    .map(|(i, e)| (format!("gen{k}-obs{i}"), e)),
-            );
-        }
-        (uavs, obstacles)
+        let obstacles = world
+            .spawn_batch(self.obstacles.iter().map(|(_, b)| b.clone()))
+            .collect::<Vec<_>>();
+        let uavs = world
+            .spawn_batch(self.uavs.iter().map(|(_, b)| b.clone()))
+            .collect::<Vec<_>>();
+        let uav_names = self.uavs.iter().map(|(n, _)| n.clone());
+        let obstacle_names = self.obstacles.iter().map(|(n, _)| n.clone());
+        (
+            uav_names.zip(uavs).collect(),
+            obstacle_names.zip(obstacles).collect(),
+        )
     }
 }

@@ -99,12 +99,17 @@ impl CrossingFlows {
 
     /// Spawns the scene; returns the UAV and the obstacle entities.
     pub fn spawn_all(&self, world: &mut World) -> (Vec<Entity>, Vec<Entity>) {
+        self.generate().spawn(world)
+    }
+
+    /// The scene's bodies, not spawned.
+    pub fn generate(&self) -> Generated {
         let mut rng = SplitMix64::new(self.seed);
         let b = self.block;
         let half = b / 2.0;
         // obstacles inside the crossing square
         let mut obstacles: Vec<(DVec3, f64)> = Vec::with_capacity(self.obstacles);
-        let mut obstacle_entities = Vec::with_capacity(self.obstacles);
+        let mut out = Generated::default();
         let mut tries = 0;
         while obstacles.len() < self.obstacles && tries < 100 * self.obstacles.max(1) {
             tries += 1;
@@ -125,21 +130,17 @@ impl CrossingFlows {
             let dir = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
             let s = rng.range(self.obstacle_speed.0, self.obstacle_speed.1);
             let v = DVec3::new(dir.cos(), dir.sin(), 0.0) * s;
-            obstacle_entities.push(
-                world
-                    .spawn(ObstacleBundle::new(Obstacle::moving(r, v), p))
-                    .id(),
-            );
+            out.obstacles
+                .push(ObstacleBundle::new(Obstacle::moving(r, v), p));
             obstacles.push((p, r));
         }
         // UAV blocks: a square grid per flow, jittered
         let per_flow = self.uavs.div_ceil(2);
         let side = (per_flow as f64).sqrt().ceil() as usize;
         let cell = b / side as f64;
-        let mut uavs = Vec::with_capacity(self.uavs);
         for flow in 0..2 {
             for k in 0..per_flow {
-                if uavs.len() == self.uavs {
+                if out.uavs.len() == self.uavs {
                     break;
                 }
                 let (i, j) = (k / side, k % side);
@@ -169,9 +170,356 @@ impl CrossingFlows {
                     heading,
                     flight_path: 0.0,
                 };
-                uavs.push(world.spawn(UavBundle::new(uav, p, flight)).id());
+                out.uavs.push(UavBundle::new(uav, p, flight));
             }
         }
-        (uavs, obstacle_entities)
+        out
+    }
+}
+
+/// Bodies a generator made, not yet spawned.
+#[derive(Debug, Clone, Default)]
+pub struct Generated {
+    /// UAVs.
+    pub uavs: Vec<UavBundle>,
+    /// Obstacles.
+    pub obstacles: Vec<ObstacleBundle>,
+}
+
+impl Generated {
+    /// Spawns the bodies (obstacles first, then UAVs); returns the UAV and
+    /// the obstacle entities in order.
+    pub fn spawn(self, world: &mut World) -> (Vec<Entity>, Vec<Entity>) {
+        let obstacles = world.spawn_batch(self.obstacles).collect();
+        let uavs = world.spawn_batch(self.uavs).collect();
+        (uavs, obstacles)
+    }
+}
+
+/// What every UAV of a generated fleet shares.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Fleet {
+    /// Speed, m/s.
+    pub speed: f64,
+    /// Radius, m.
+    pub uav_radius: f64,
+    /// Maximum overload, g.
+    pub max_overload: f64,
+    /// Gain policy.
+    pub gain: GainPolicy,
+}
+
+impl Default for Fleet {
+    fn default() -> Self {
+        Self {
+            speed: 50.0,
+            uav_radius: 5.0,
+            max_overload: 3.0,
+            gain: GainPolicy::default(),
+        }
+    }
+}
+
+impl Fleet {
+    /// A UAV at `p` flying straight at `goal` (speed limits 0.5–1.5 × speed).
+    fn uav_to(&self, p: DVec3, goal: DVec3) -> UavBundle {
+        let d = goal - p;
+        let horizontal = d.x.hypot(d.y);
+        let flight = Flight {
+            speed: self.speed,
+            heading: if horizontal > 0.0 {
+                d.y.atan2(d.x)
+            } else {
+                0.0
+            },
+            flight_path: d.z.atan2(horizontal),
+        };
+        let uav = Uav::new(self.uav_radius, self.max_overload)
+            .with_gain(self.gain)
+            .with_goal(goal)
+            .with_speed_limits(0.5 * self.speed, 1.5 * self.speed);
+        UavBundle::new(uav, p, flight)
+    }
+}
+
+/// Where [`Antipodal`] puts its UAVs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// Evenly on a horizontal circle.
+    Ring,
+    /// Evenly on a sphere (a Fibonacci lattice).
+    Sphere,
+}
+
+/// UAVs evenly on a ring or a sphere around `centre`, each flying to the
+/// antipodal point: every path crosses the centre at the same time, the
+/// classic stress test of reciprocal avoidance (RVO2-3D's "sphere" example).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Antipodal {
+    /// Ring or sphere.
+    pub layout: Layout,
+    /// UAVs.
+    pub uavs: usize,
+    /// Radius of the ring or sphere, m.
+    pub radius: f64,
+    /// Its centre, m.
+    pub centre: DVec3,
+    /// Seed of the jitter.
+    pub seed: u64,
+    /// Random displacement of each start, as a fraction of the spacing
+    /// between neighbours (0: exact lattice; at most 0.25).
+    pub jitter: f64,
+    /// The UAVs' shared properties.
+    pub fleet: Fleet,
+}
+
+impl Antipodal {
+    /// Mean distance between neighbouring starts, m.
+    pub fn spacing(&self) -> f64 {
+        let n = self.uavs.max(1) as f64;
+        match self.layout {
+            Layout::Ring => std::f64::consts::TAU * self.radius / n,
+            // area per point on the sphere, as a hexagonal cell
+            Layout::Sphere => (4.0 * std::f64::consts::PI / n).sqrt() * self.radius * 0.95,
+        }
+    }
+
+    /// The bodies, not spawned.
+    pub fn generate(&self) -> Generated {
+        let mut rng = SplitMix64::new(self.seed);
+        let n = self.uavs;
+        let spacing = self.spacing();
+        let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+        let mut out = Generated::default();
+        out.uavs.reserve(n);
+        for i in 0..n {
+            let dir = match self.layout {
+                Layout::Ring => {
+                    let a = std::f64::consts::TAU * i as f64 / n as f64;
+                    DVec3::new(a.cos(), a.sin(), 0.0)
+                }
+                Layout::Sphere => {
+                    let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+                    let r = (1.0 - z * z).max(0.0).sqrt();
+                    let a = golden * i as f64;
+                    DVec3::new(r * a.cos(), r * a.sin(), z)
+                }
+            };
+            let mut p = dir * self.radius;
+            if self.jitter > 0.0 {
+                let j = self.jitter * spacing;
+                let off = DVec3::new(rng.range(-j, j), rng.range(-j, j), rng.range(-j, j));
+                p = match self.layout {
+                    // along the ring and vertically
+                    Layout::Ring => {
+                        let t = DVec3::new(-dir.y, dir.x, 0.0);
+                        p + t * off.x + DVec3::Z * off.z
+                    }
+                    // on the sphere
+                    Layout::Sphere => (p + off).normalize_or(dir) * self.radius,
+                };
+            }
+            let start = self.centre + p;
+            let goal = self.centre - p;
+            out.uavs.push(self.fleet.uav_to(start, goal));
+        }
+        out
+    }
+}
+
+/// A block of `nx × ny × nz` UAVs on a grid, all flying the same way for
+/// `distance`: two such blocks facing each other make head-on traffic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Counts along the block's axes (across-track, along-track, vertical).
+    pub counts: [usize; 3],
+    /// Distance between neighbours, m.
+    pub spacing: f64,
+    /// Centre of the block, m.
+    pub centre: DVec3,
+    /// Heading of every UAV, radians.
+    pub heading: f64,
+    /// How far each flies to its goal, m.
+    pub distance: f64,
+    /// Seed of the jitter.
+    pub seed: u64,
+    /// Random displacement as a fraction of the spacing (at most 0.25).
+    pub jitter: f64,
+    /// The UAVs' shared properties.
+    pub fleet: Fleet,
+}
+
+impl Grid {
+    /// UAVs in the block.
+    pub fn len(&self) -> usize {
+        self.counts.iter().fold(1usize, |a, &b| a.saturating_mul(b))
+    }
+
+    /// Whether the block is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The bodies, not spawned.
+    pub fn generate(&self) -> Generated {
+        let mut rng = SplitMix64::new(self.seed);
+        let along = DVec3::new(self.heading.cos(), self.heading.sin(), 0.0);
+        let across = DVec3::new(-along.y, along.x, 0.0);
+        let [nx, ny, nz] = self.counts;
+        let half = |n: usize| (n as f64 - 1.0) / 2.0;
+        let j = self.jitter * self.spacing;
+        let mut out = Generated::default();
+        out.uavs.reserve(self.len());
+        for k in 0..nz {
+            for i in 0..ny {
+                for c in 0..nx {
+                    let mut p = self.centre
+                        + across * (c as f64 - half(nx)) * self.spacing
+                        + along * (i as f64 - half(ny)) * self.spacing
+                        + DVec3::Z * (k as f64 - half(nz)) * self.spacing;
+                    if j > 0.0 {
+                        p += DVec3::new(rng.range(-j, j), rng.range(-j, j), rng.range(-j, j));
+                    }
+                    out.uavs
+                        .push(self.fleet.uav_to(p, p + along * self.distance));
+                }
+            }
+        }
+        out
+    }
+}
+
+/// Obstacles at random places in a box, each moving at a constant velocity
+/// in a random 3-D direction (or horizontally), kept [`SPAWN_GAP`] clear of
+/// each other and of the bodies already placed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObstacleBox {
+    /// Obstacles.
+    pub count: usize,
+    /// Lower corner, m.
+    pub min: DVec3,
+    /// Upper corner, m.
+    pub max: DVec3,
+    /// Radius range, m.
+    pub radius: (f64, f64),
+    /// Speed range, m/s (both 0: still obstacles).
+    pub speed: (f64, f64),
+    /// Move only horizontally.
+    pub horizontal: bool,
+    /// Seed.
+    pub seed: u64,
+}
+
+impl ObstacleBox {
+    /// The obstacles, not spawned, clear of `occupied` (which they are added
+    /// to). Gives up after `100 × count` rejected draws, so a box too small
+    /// for its count yields fewer obstacles (see [`Generated::obstacles`]).
+    pub fn generate(&self, occupied: &mut Occupancy) -> Generated {
+        let mut rng = SplitMix64::new(self.seed);
+        let mut out = Generated::default();
+        let mut tries = 0usize;
+        while out.obstacles.len() < self.count && tries < 100usize.saturating_mul(self.count) {
+            tries += 1;
+            let r = rng.range(self.radius.0, self.radius.1);
+            let p = DVec3::new(
+                rng.range(self.min.x, self.max.x),
+                rng.range(self.min.y, self.max.y),
+                rng.range(self.min.z, self.max.z),
+            );
+            let dir = if self.horizontal {
+                let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+                DVec3::new(a.cos(), a.sin(), 0.0)
+            } else {
+                // uniform on the sphere
+                let z = rng.range(-1.0, 1.0);
+                let a = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
+                let s = (1.0 - z * z).sqrt();
+                DVec3::new(s * a.cos(), s * a.sin(), z)
+            };
+            let v = dir * rng.range(self.speed.0, self.speed.1);
+            if occupied.clear(p, r + SPAWN_GAP) {
+                occupied.insert(p, r);
+                out.obstacles
+                    .push(ObstacleBundle::new(Obstacle::moving(r, v), p));
+            }
+        }
+        out
+    }
+}
+
+/// A placed sphere: centre, radius, index.
+type Placed = (DVec3, f64, usize);
+
+/// A hash grid of placed spheres, to keep new bodies clear of old ones in
+/// O(1) per query.
+#[derive(Debug, Clone)]
+pub struct Occupancy {
+    cell: f64,
+    largest: f64,
+    len: usize,
+    cells: std::collections::HashMap<(i64, i64, i64), Vec<Placed>>,
+}
+
+impl Occupancy {
+    /// An empty grid with cells of side `cell` m.
+    pub fn new(cell: f64) -> Self {
+        Self {
+            cell: cell.max(1e-3),
+            largest: 0.0,
+            len: 0,
+            cells: Default::default(),
+        }
+    }
+
+    fn key(&self, p: DVec3) -> (i64, i64, i64) {
+        let c = (p / self.cell).floor();
+        (c.x as i64, c.y as i64, c.z as i64)
+    }
+
+    /// Adds a sphere; returns its index (0, 1, … in insertion order).
+    pub fn insert(&mut self, p: DVec3, r: f64) -> usize {
+        self.largest = self.largest.max(r);
+        let k = self.key(p);
+        let id = self.len;
+        self.len += 1;
+        self.cells.entry(k).or_default().push((p, r, id));
+        id
+    }
+
+    /// The lowest-index placed sphere that a sphere of radius `r` at `p`
+    /// would overlap (centre distance < sum of radii), as (centre, radius,
+    /// index).
+    pub fn touching(&self, p: DVec3, r: f64) -> Option<Placed> {
+        let reach = r + self.largest;
+        let span = (reach / self.cell).ceil() as i64;
+        let (x, y, z) = self.key(p);
+        if span > 64 {
+            // a huge sphere: scan everything
+            return self
+                .cells
+                .values()
+                .flatten()
+                .filter(|(q, rq, _)| (p - *q).length() < r + rq)
+                .min_by_key(|h| h.2)
+                .copied();
+        }
+        let mut best: Option<Placed> = None;
+        for i in x - span..=x + span {
+            for j in y - span..=y + span {
+                for k in z - span..=z + span {
+                    for hit in self.cells.get(&(i, j, k)).into_iter().flatten() {
+                        if (p - hit.0).length() < r + hit.1 && best.is_none_or(|b| hit.2 < b.2) {
+                            best = Some(*hit);
+                        }
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Whether a sphere of radius `r` at `p` touches nothing placed.
+    pub fn clear(&self, p: DVec3, r: f64) -> bool {
+        self.touching(p, r).is_none()
     }
 }
