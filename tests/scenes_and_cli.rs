@@ -264,6 +264,11 @@ fn bad_scenes_get_a_message_and_exit_code_2() {
         ("binary", vec![0xff, 0xfe, 0x00, 0x13, 0x80, 0x81], "not a text file"),
         ("deep_nesting", deep.into_bytes(), ":"),
         (
+            "waypoints_without_speed",
+            good.replace("radius_m: 2000.0", "radius_m: 2000.0, waypoints_m: [(0, 0, 0)]").into_bytes(),
+            "waypoint_speed_mps",
+        ),
+        (
             "sphere_too_dense",
             b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, generators: [Sphere(uavs: 100000, radius_m: 100.0, speed_mps: 10.0, seed: 1)])".to_vec(),
             "do not fit",

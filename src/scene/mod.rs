@@ -178,7 +178,21 @@ pub struct ObstacleSpec {
     /// Constant velocity, m/s (default still).
     #[serde(default)]
     pub velocity_mps: Option<(f64, f64, f64)>,
+    /// Instead of a velocity: waypoints to fly through in order, m, from
+    /// `position_m` (at most [`MAX_WAYPOINTS`]).
+    #[serde(default)]
+    pub waypoints_m: Option<Vec<(f64, f64, f64)>>,
+    /// Speed along the waypoints, m/s (required with `waypoints_m`).
+    #[serde(default)]
+    pub waypoint_speed_mps: Option<f64>,
+    /// Start over at the first waypoint after the last (default false: stop
+    /// at the last).
+    #[serde(default)]
+    pub cyclic: Option<bool>,
 }
+
+/// Most waypoints per obstacle.
+pub const MAX_WAYPOINTS: usize = 10_000;
 
 /// A generator of many bodies (see [`crate::sim::scenarios`]). Generated
 /// UAVs take the guidance defaults' gain and maximum overload, a radius of
@@ -520,15 +534,55 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         }
         let p = finite3(&o.name, "position_m", o.position_m)?;
         let r = positive(&o.name, "radius_m", o.radius_m)?;
-        let v = finite3(
-            &o.name,
-            "velocity_mps",
-            o.velocity_mps.unwrap_or((0.0, 0.0, 0.0)),
-        )?;
-        obstacles.push((
-            o.name.clone(),
-            ObstacleBundle::new(Obstacle::moving(r, v), p),
-        ));
+        let obstacle = match &o.waypoints_m {
+            None => {
+                if o.waypoint_speed_mps.is_some() || o.cyclic.is_some() {
+                    return Err(bad(
+                        &o.name,
+                        "waypoints_m",
+                        "`waypoint_speed_mps` and `cyclic` need `waypoints_m`".into(),
+                    ));
+                }
+                let v = finite3(
+                    &o.name,
+                    "velocity_mps",
+                    o.velocity_mps.unwrap_or((0.0, 0.0, 0.0)),
+                )?;
+                Obstacle::moving(r, v)
+            }
+            Some(points) => {
+                if o.velocity_mps.is_some() {
+                    return Err(bad(
+                        &o.name,
+                        "velocity_mps",
+                        "give either `velocity_mps` or `waypoints_m`, not both".into(),
+                    ));
+                }
+                if points.is_empty() || points.len() > MAX_WAYPOINTS {
+                    return Err(bad(
+                        &o.name,
+                        "waypoints_m",
+                        format!("needs 1 to {MAX_WAYPOINTS} waypoints, got {}", points.len()),
+                    ));
+                }
+                let points = points
+                    .iter()
+                    .map(|w| finite3(&o.name, "waypoints_m", *w))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let speed = match o.waypoint_speed_mps {
+                    Some(v) => positive(&o.name, "waypoint_speed_mps", v)?,
+                    None => {
+                        return Err(bad(
+                            &o.name,
+                            "waypoint_speed_mps",
+                            "required with `waypoints_m`".into(),
+                        ));
+                    }
+                };
+                Obstacle::waypoints(r, points, speed, o.cyclic.unwrap_or(false))
+            }
+        };
+        obstacles.push((o.name.clone(), ObstacleBundle::new(obstacle, p)));
     }
     let mut uavs = Vec::with_capacity(f.uavs.len());
     for u in &f.uavs {
