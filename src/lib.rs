@@ -5,4 +5,5 @@ pub mod guidance;
 pub mod report;
 pub mod scene;
 pub mod sim;
+pub mod sweep;
 pub mod verify;

@@ -22,11 +22,19 @@ fn every_scene_loads_and_runs() {
             continue;
         }
         let mut scene = pn_avoid::scene::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        n += 1;
+        // sweep scenes list no bodies: run a few of their encounters
+        if let Some(sweep) = &scene.sweep {
+            for i in 0..3 {
+                let r = pn_avoid::sweep::run_one(&scene, sweep, 1, i);
+                assert!(r.maneuvered, "{}: run {i}", path.display());
+            }
+            continue;
+        }
         // big scenes: a shortened run
         scene.steps = scene.steps.min(200);
         let s = pn_avoid::report::run(&scene, |_, _| {});
         assert!(s.steps > 0 && !s.uavs.is_empty(), "{}", path.display());
-        n += 1;
     }
     assert!(n >= 6, "only {n} scenes");
 }

@@ -54,6 +54,46 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// A Monte Carlo sweep of random single encounters from the scene's
+    /// `sweep` ranges; writes DIR/sweep.json, DIR/runs.csv and
+    /// DIR/clearance_histogram.png. Exit 1 when any run collided.
+    Sweep {
+        /// The scene file (RON) with a `sweep` section.
+        scene: PathBuf,
+        /// Runs in the whole sweep.
+        #[arg(long)]
+        runs: u64,
+        /// Seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Run only shard I of K (runs with index ≡ I mod K), e.g. `3/8`;
+        /// combine the shards' directories with `pn-avoid merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "sweep_out")]
+        out: PathBuf,
+        /// Parallel runs (default: all cores). The result is the same
+        /// whatever the count.
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Do not draw the histogram.
+        #[arg(long)]
+        no_plots: bool,
+    },
+    /// Combine the output directories of a sweep's shards into the result
+    /// one machine would have written.
+    Merge {
+        /// The shards' output directories.
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+        /// Output directory.
+        #[arg(long, default_value = "sweep_out")]
+        out: PathBuf,
+        /// Do not draw the histogram.
+        #[arg(long)]
+        no_plots: bool,
+    },
     /// N_min, N_max and t_max for one UAV against one obstacle.
     Gains {
         /// UAV speed, m/s.
@@ -99,6 +139,20 @@ fn main() -> ExitCode {
         }
     };
     match cli.command {
+        Command::Sweep {
+            scene,
+            runs,
+            seed,
+            shard,
+            out,
+            threads,
+            no_plots,
+        } => sweep(scene, runs, seed, shard, out, threads, no_plots),
+        Command::Merge {
+            shards,
+            out,
+            no_plots,
+        } => merge(shards, out, no_plots),
         Command::Run {
             scene,
             out,
@@ -454,4 +508,207 @@ fn run(
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// What `sweep.json` holds.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SweepMeta {
+    scene: String,
+    seed: u64,
+    runs_requested: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shard: Option<String>,
+}
+
+fn parse_shard(s: &str) -> Option<(u64, u64)> {
+    let (i, k) = s.split_once('/')?;
+    let (i, k) = (i.trim().parse().ok()?, k.trim().parse().ok()?);
+    (k >= 1 && i < k).then_some((i, k))
+}
+
+/// Writes sweep.json, runs.csv and the histogram; the exit code.
+fn write_sweep(
+    out: &std::path::Path,
+    meta: &SweepMeta,
+    records: &[pn_avoid::sweep::RunRecord],
+    no_plots: bool,
+) -> ExitCode {
+    let agg = pn_avoid::sweep::aggregate(&meta.scene, meta.seed, records);
+    let mut json = serde_json::to_value(meta).expect("meta serialises");
+    json["aggregate"] = serde_json::to_value(&agg).expect("aggregate serialises");
+    let text = serde_json::to_string_pretty(&json).expect("serialises");
+    if let Err(e) = std::fs::create_dir_all(out)
+        .and_then(|_| std::fs::write(out.join("sweep.json"), &text))
+        .and_then(|_| std::fs::write(out.join("runs.csv"), pn_avoid::sweep::runs_csv(records)))
+    {
+        eprintln!("error: cannot write to {}: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    if !no_plots && let Err(e) = pn_avoid::report::plots::clearance_histogram(out, &agg) {
+        eprintln!("error: plotting: {e}");
+        return ExitCode::from(2);
+    }
+    let c = |c: &pn_avoid::sweep::Counts| {
+        format!(
+            "{:>6} runs {:>6} collisions {:>6} overload violations {:>6} not converged {:>6} no manoeuvre",
+            c.runs, c.collisions, c.overload_violations, c.not_converged, c.no_maneuver
+        )
+    };
+    println!("inside bounds : {}", c(&agg.inside_bounds));
+    println!("outside bounds: {}", c(&agg.outside_bounds));
+    println!(
+        "planes: {} horizontal, {} vertical; {} moving obstacles",
+        agg.horizontal, agg.vertical, agg.moving_obstacle
+    );
+    let q = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+    println!(
+        "min clearance / R_p: min {} p01 {} median {} max {}",
+        q(agg.min_clearance_fraction.min),
+        q(agg.min_clearance_fraction.p01),
+        q(agg.min_clearance_fraction.p50),
+        q(agg.min_clearance_fraction.max)
+    );
+    println!(
+        "completion time, s: median {} max {}",
+        q(agg.completion_s.p50),
+        q(agg.completion_s.max)
+    );
+    println!(
+        "{} runs, collision rate {:.4}; wrote {}",
+        agg.runs,
+        agg.collision_rate,
+        out.display()
+    );
+    if agg.all.collisions > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+fn sweep(
+    path: PathBuf,
+    runs: u64,
+    seed: u64,
+    shard: Option<String>,
+    out: PathBuf,
+    threads: Option<usize>,
+    no_plots: bool,
+) -> ExitCode {
+    let scene = match pn_avoid::scene::load(&path) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let Some(spec) = scene.sweep.clone() else {
+        eprintln!("error: {}: no `sweep` section", path.display());
+        return ExitCode::from(2);
+    };
+    if runs == 0 || runs > pn_avoid::sweep::MAX_RUNS {
+        eprintln!("error: --runs must be in 1..={}", pn_avoid::sweep::MAX_RUNS);
+        return ExitCode::from(2);
+    }
+    let (i, k) = match shard.as_deref().map(parse_shard) {
+        None => (0, 1),
+        Some(Some(s)) => s,
+        Some(None) => {
+            eprintln!("error: --shard must be I/K with 0 <= I < K");
+            return ExitCode::from(2);
+        }
+    };
+    let threads = match threads {
+        Some(0) => {
+            eprintln!("error: --threads must be at least 1");
+            return ExitCode::from(2);
+        }
+        Some(n) => n,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    // each run on one thread; the runs in parallel
+    bevy_tasks::ComputeTaskPool::get_or_init(|| {
+        bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
+    });
+    let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
+    let bar = indicatif::ProgressBar::new(indices.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})",
+        )
+        .expect("valid template"),
+    );
+    let records = pn_avoid::sweep::run_many(&scene, &spec, seed, &indices, threads, |d| {
+        bar.set_position(d)
+    });
+    bar.finish_and_clear();
+    let meta = SweepMeta {
+        scene: scene.name.clone(),
+        seed,
+        runs_requested: runs,
+        shard: (k > 1).then(|| format!("{i}/{k}")),
+    };
+    write_sweep(&out, &meta, &records, no_plots)
+}
+
+fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
+    let mut metas: Vec<SweepMeta> = Vec::new();
+    let mut parts = Vec::new();
+    for dir in &shards {
+        let read = |f: &str| {
+            std::fs::read_to_string(dir.join(f))
+                .map_err(|e| format!("{}: {e}", dir.join(f).display()))
+        };
+        let meta = read("sweep.json").and_then(|t| {
+            serde_json::from_str::<SweepMeta>(&t)
+                .map_err(|e| format!("{}: {e}", dir.join("sweep.json").display()))
+        });
+        let records = read("runs.csv").and_then(|t| {
+            pn_avoid::sweep::parse_runs_csv(&t)
+                .map_err(|e| format!("{}: {e}", dir.join("runs.csv").display()))
+        });
+        match (meta, records) {
+            (Ok(m), Ok(r)) => {
+                metas.push(m);
+                parts.push(r);
+            }
+            (Err(e), _) | (_, Err(e)) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    let first = &metas[0];
+    if let Some(m) = metas.iter().find(|m| {
+        m.scene != first.scene || m.seed != first.seed || m.runs_requested != first.runs_requested
+    }) {
+        eprintln!(
+            "error: shards of different sweeps: {} seed {} runs {} vs {} seed {} runs {}",
+            first.scene, first.seed, first.runs_requested, m.scene, m.seed, m.runs_requested
+        );
+        return ExitCode::from(2);
+    }
+    let records = match pn_avoid::sweep::merge(parts) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if records.len() as u64 != first.runs_requested
+        || records.iter().enumerate().any(|(k, r)| r.index != k as u64)
+    {
+        eprintln!(
+            "warning: the shards hold {} of the sweep's {} runs; the result covers those",
+            records.len(),
+            first.runs_requested
+        );
+    }
+    let meta = SweepMeta {
+        scene: first.scene.clone(),
+        seed: first.seed,
+        runs_requested: first.runs_requested,
+        shard: None,
+    };
+    write_sweep(&out, &meta, &records, no_plots)
 }

@@ -27,6 +27,10 @@ pub struct ManeuverSummary {
     pub side: &'static str,
     /// Navigation gain N.
     pub gain_n: f64,
+    /// N_min of the encounter when the manoeuvre started.
+    pub n_min: Option<f64>,
+    /// N_max of the encounter when the manoeuvre started (`null`: unbounded).
+    pub n_max: Option<f64>,
     /// First time |η| reached the convergence tolerance, s.
     pub converged_s: Option<f64>,
     /// End time, s.
@@ -50,6 +54,9 @@ pub struct UavSummary {
     pub peak_overload_g: f64,
     /// Its time, s.
     pub peak_overload_time_s: f64,
+    /// Steps in which the demanded overload exceeded the maximum (the
+    /// command was saturated).
+    pub saturated_steps: u64,
     /// Reached its goal (`null` without a goal).
     pub reached_goal: Option<bool>,
     /// Its manoeuvres.
@@ -123,14 +130,20 @@ pub fn run_with(
     let mut world = World::new();
     let mut schedule = Schedule::default();
     install(&mut world, &mut schedule, scene.config.clone()).expect("validated scene settings");
+    // with one worker thread there is nothing to run in parallel: the
+    // single-threaded executor (and no contention when many runs share
+    // the one-thread pool, as in sweeps)
+    if bevy_tasks::ComputeTaskPool::get().thread_num() <= 1 {
+        schedule.set_executor(bevy_ecs::schedule::SingleThreadedExecutor::new());
+    }
     let (uavs, obstacles) = scene.spawn(&mut world);
     let name_of: HashMap<Entity, String> = uavs
         .iter()
         .chain(obstacles.iter())
         .map(|(n, e)| (*e, n.clone()))
         .collect();
-    let mut peak: HashMap<Entity, (f64, f64)> =
-        uavs.iter().map(|(_, e)| (*e, (0.0, 0.0))).collect();
+    let mut peak: HashMap<Entity, (f64, f64, u64)> =
+        uavs.iter().map(|(_, e)| (*e, (0.0, 0.0, 0))).collect();
     let dt = scene.config.dt;
     let mut steps = 0;
     let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
@@ -197,8 +210,9 @@ pub fn run_with(
             let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
             let p = peak.get_mut(e).expect("tracked");
             if g.overload > p.0 {
-                *p = (g.overload, t - dt);
+                (p.0, p.1) = (g.overload, t - dt);
             }
+            p.2 += u64::from(g.saturated);
             if world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some()) {
                 any_goal = true;
                 all_arrived &= g.mode == Mode::Arrived;
@@ -217,13 +231,20 @@ pub fn run_with(
         let list = maneuvers.entry(ev.entity).or_default();
         match &ev.kind {
             SimEventKind::ManeuverStarted {
-                threat, side, gain, ..
+                threat,
+                side,
+                gain,
+                n_min,
+                n_max,
+                ..
             } => list.push(ManeuverSummary {
                 threat: name(threat),
                 start_s: ev.time,
                 plane: side.plane().name(),
                 side: side.name(),
                 gain_n: *gain,
+                n_min: *n_min,
+                n_max: *n_max,
                 converged_s: None,
                 end_s: None,
             }),
@@ -246,7 +267,7 @@ pub fn run_with(
         let f = world.get::<Flight>(*e).expect("UAV has Flight");
         let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
         let has_goal = world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some());
-        let (po, pt) = peak[e];
+        let (po, pt, saturated_steps) = peak[e];
         uav_summaries.push(UavSummary {
             name: n.clone(),
             final_position_m: m.position.to_array(),
@@ -255,6 +276,7 @@ pub fn run_with(
             final_speed_mps: f.speed,
             peak_overload_g: po,
             peak_overload_time_s: pt,
+            saturated_steps,
             reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
             maneuvers: maneuvers.remove(e).unwrap_or_default(),
         });

@@ -351,6 +351,9 @@ pub struct SceneFile {
     /// Generators.
     #[serde(default)]
     pub generators: Vec<GeneratorSpec>,
+    /// Ranges for `pn-avoid sweep` ([`crate::sweep`]).
+    #[serde(default)]
+    pub sweep: Option<crate::sweep::SweepSpec>,
 }
 
 /// Entities with their names.
@@ -373,6 +376,8 @@ pub struct Scene {
     pub uavs: Vec<(String, UavBundle)>,
     /// Obstacles: name and bundle (generated ones included).
     pub obstacles: Vec<(String, ObstacleBundle)>,
+    /// The sweep ranges, if the scene has a `sweep` section.
+    pub sweep: Option<crate::sweep::Sweep>,
 }
 
 /// Reads, parses and validates a scene file.
@@ -849,6 +854,16 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             ));
         }
     }
+    let sweep = f
+        .sweep
+        .as_ref()
+        .map(|s| s.validate())
+        .transpose()
+        .map_err(|(field, message)| bad("sweep", field, message))?
+        .map(|mut s| {
+            s.max_overload = default_overload;
+            s
+        });
     let vs = f.verify.unwrap_or_default();
     let vd = VerifyConfig::default();
     let verify = VerifyConfig {
@@ -876,6 +891,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         until_goals: f.until_goals,
         uavs,
         obstacles,
+        sweep,
     })
 }
 

@@ -278,9 +278,9 @@ pub fn guide_one(
                 )
             };
             let av = avoidance_vector(&b.geom, side);
-            let gain = match &av {
+            let (gain, bounds) = match &av {
                 Ok(av) => gain_for(uav.gain, &state, &b.geom, av, &limit, cfg),
-                Err(_) => GAIN_LOWER_BOUND + 1.0,
+                Err(_) => (GAIN_LOWER_BOUND + 1.0, None),
             };
             let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
             if let Some(old) = replaced {
@@ -296,6 +296,8 @@ pub fn guide_one(
                 threat: other,
                 side,
                 gain,
+                n_min: bounds.map(|b| b.0),
+                n_max: bounds.and_then(|b| b.1),
                 eta0: av.as_ref().map_or(0.0, |a| a.eta.abs()),
                 replaced,
             });
@@ -422,9 +424,10 @@ fn end_maneuver(g: &mut Guidance) {
     g.gain = None;
 }
 
-/// The gain of a new manoeuvre under `policy` (see [`GainPolicy`]). When the
-/// bounds cannot be computed (for example η0 already below the completion
-/// threshold), N = 3.
+/// The gain of a new manoeuvre under `policy` (see [`GainPolicy`]) and the
+/// encounter's bounds (N_min, N_max) when they can be computed. Without
+/// bounds (for example η0 already below the completion threshold), N = 3
+/// under `FromBounds`.
 fn gain_for(
     policy: GainPolicy,
     state: &UavState,
@@ -432,25 +435,27 @@ fn gain_for(
     av: &crate::guidance::AvoidanceVector,
     limit: &OverloadLimit,
     cfg: &SimConfig,
-) -> f64 {
-    match policy {
-        GainPolicy::Fixed(n) => n,
-        GainPolicy::FromBounds { fraction } => {
-            match gain_bounds(state, geom, av, limit, cfg.convergence_tolerance.sin()) {
-                Ok(b) => {
-                    // strictly above the lower bound
-                    let lo = b.n_min.n_min * (1.0 + 1e-6);
-                    let hi = b.n_max.unwrap_or(lo * 11.0);
-                    if hi > lo {
-                        lo + fraction * (hi - lo)
-                    } else {
-                        lo
-                    }
-                }
-                Err(_) => GAIN_LOWER_BOUND + 1.0,
-            }
+) -> (f64, Option<(f64, Option<f64>)>) {
+    let bounds = gain_bounds(state, geom, av, limit, cfg.convergence_tolerance.sin())
+        .ok()
+        .map(|b| (b.n_min.n_min, b.n_max));
+    let gain = match (policy, bounds) {
+        (GainPolicy::Fixed(n), _) => n,
+        (GainPolicy::FromBounds { fraction }, Some((n_min, n_max))) => {
+            // strictly above the law's lower bound
+            let floor = GAIN_LOWER_BOUND * (1.0 + 1e-6);
+            let lo = (n_min * (1.0 + 1e-6)).max(floor);
+            let hi = n_max.unwrap_or(lo * 11.0);
+            let n = if hi > lo {
+                lo + fraction * (hi - lo)
+            } else {
+                lo
+            };
+            n.max(floor)
         }
-    }
+        (GainPolicy::FromBounds { .. }, None) => GAIN_LOWER_BOUND + 1.0,
+    };
+    (gain, bounds)
 }
 
 /// The tangent against another UAV: the smallest change, as both UAVs of

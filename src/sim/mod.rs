@@ -254,6 +254,11 @@ pub enum SimEventKind {
         side: Side,
         /// The gain N.
         gain: f64,
+        /// N_min of the encounter at the start (completion-time bound), when
+        /// it could be computed.
+        n_min: Option<f64>,
+        /// N_max (overload bound); `None` when unbounded or not computed.
+        n_max: Option<f64>,
         /// |η0|, rad.
         eta0: f64,
         /// It replaced a manoeuvre against this other threat.

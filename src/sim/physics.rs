@@ -182,8 +182,8 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
         super::GainPolicy::FromBounds { fraction } => super::check(
             "UAV gain fraction",
             fraction,
-            (0.0..=1.0).contains(&fraction),
-            "in [0, 1]",
+            fraction.is_finite(),
+            "finite (in [0, 1] to stay inside the bounds)",
         ),
     }
 }
@@ -225,6 +225,7 @@ pub(crate) fn create_bodies(
     mut commands: Commands,
     mut physics: ResMut<Physics>,
     clock: Res<SimClock>,
+    cfg: Res<SimConfig>,
     mut log: ResMut<SimLog>,
     new: Query<
         (
@@ -252,7 +253,14 @@ pub(crate) fn create_bodies(
             Ok((radius, is_uav)) => {
                 // A zero-radius UAV still needs a collider to be sensed.
                 let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
-                let velocity = flight.map(Flight::velocity).unwrap_or(DVec3::ZERO);
+                // the velocity it starts with, so that the first step's
+                // sensing sees a moving obstacle move (found by the sweeps:
+                // bounds computed for a still obstacle, then saturation)
+                let velocity = match (flight, obstacle) {
+                    (Some(f), _) => f.velocity(),
+                    (None, Some(o)) => obstacle_velocity(&mut o.clone(), motion.position, cfg.dt),
+                    (None, None) => DVec3::ZERO,
+                };
                 physics.world.bodies[h.body].set_linvel(velocity, true);
                 if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
                     n.velocity = velocity;
