@@ -397,11 +397,23 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
         path: p.clone(),
         source,
     })?;
-    let text = std::str::from_utf8(&bytes).map_err(|e| SceneError::NotText {
-        path: p.clone(),
+    parse_bytes(&p, &bytes)
+}
+
+/// Checks the size and the encoding of a scene file's bytes, then
+/// [`parse`]s them; `path` names it in errors.
+pub fn parse_bytes(path: &str, bytes: &[u8]) -> Result<Scene, SceneError> {
+    if bytes.len() as u64 > MAX_FILE_BYTES {
+        return Err(SceneError::TooLarge {
+            path: path.to_string(),
+            bytes: bytes.len() as u64,
+        });
+    }
+    let text = std::str::from_utf8(bytes).map_err(|e| SceneError::NotText {
+        path: path.to_string(),
         at: e.valid_up_to(),
     })?;
-    parse(&p, text)
+    parse(path, text)
 }
 
 /// Parses and validates scene text; `path` names it in errors.

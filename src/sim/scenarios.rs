@@ -108,10 +108,13 @@ impl CrossingFlows {
         let b = self.block;
         let half = b / 2.0;
         // obstacles inside the crossing square
-        let mut obstacles: Vec<(DVec3, f64)> = Vec::with_capacity(self.obstacles);
+        // placed obstacles, in a hash grid (a list scan is quadratic)
+        let mut placed = Occupancy::new(4.0 * (self.obstacle_radius.1 + SPAWN_GAP));
         let mut out = Generated::default();
         let mut tries = 0;
-        while obstacles.len() < self.obstacles && tries < 100 * self.obstacles.max(1) {
+        while out.obstacles.len() < self.obstacles
+            && tries < 100usize.saturating_mul(self.obstacles.max(1))
+        {
             tries += 1;
             let r = rng.range(self.obstacle_radius.0, self.obstacle_radius.1);
             // inside the crossing square, clear of both UAV blocks
@@ -121,10 +124,7 @@ impl CrossingFlows {
                 rng.range(-m, m),
                 rng.range(-self.band, self.band),
             );
-            if obstacles
-                .iter()
-                .any(|(q, rq)| (p - *q).length() < r + rq + SPAWN_GAP)
-            {
+            if !placed.clear(p, r + SPAWN_GAP) {
                 continue;
             }
             let dir = rng.range(-std::f64::consts::PI, std::f64::consts::PI);
@@ -132,7 +132,7 @@ impl CrossingFlows {
             let v = DVec3::new(dir.cos(), dir.sin(), 0.0) * s;
             out.obstacles
                 .push(ObstacleBundle::new(Obstacle::moving(r, v), p));
-            obstacles.push((p, r));
+            placed.insert(p, r);
         }
         // UAV blocks: a square grid per flow, jittered
         let per_flow = self.uavs.div_ceil(2);
@@ -504,9 +504,10 @@ impl Occupancy {
                 .copied();
         }
         let mut best: Option<Placed> = None;
-        for i in x - span..=x + span {
-            for j in y - span..=y + span {
-                for k in z - span..=z + span {
+        let around = |c: i64| c.saturating_sub(span)..=c.saturating_add(span);
+        for i in around(x) {
+            for j in around(y) {
+                for k in around(z) {
                     for hit in self.cells.get(&(i, j, k)).into_iter().flatten() {
                         if (p - hit.0).length() < r + hit.1 && best.is_none_or(|b| hit.2 < b.2) {
                             best = Some(*hit);

@@ -1,0 +1,218 @@
+//! Scene-loader fuzzing: random mutations of the real scenes in `scenes/`
+//! (bytes deleted, inserted, duplicated or flipped; numbers replaced by
+//! extremes; brackets piled up) never panic, never hang and stay in bounded
+//! memory: every case ends in a scene or a `SceneError`, and the loader's
+//! limits (file size, bodies, nesting, steps) hold.
+//!
+//! 10 000 cases in CI; more with `PN_AVOID_FUZZ_CASES=100000 cargo test
+//! --release --test fuzz_scene_loader`.
+
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    Delete(usize, usize),
+    Insert(usize, Vec<u8>),
+    Duplicate(usize, usize),
+    Flip(usize, u8),
+    Number(usize, &'static str),
+    Nest(usize, usize),
+}
+
+const EXTREMES: &[&str] = &[
+    "0",
+    "-0.0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "1e-320",
+    "NaN",
+    "inf",
+    "-inf",
+    "199999",
+    "200001",
+    "18446744073709551615",
+    "99999999999999999999999",
+    "0.0000001",
+    "1e15",
+    "\"x\"",
+    "()",
+];
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        (any::<usize>(), 1..64usize).prop_map(|(p, n)| Mutation::Delete(p, n)),
+        (
+            any::<usize>(),
+            prop::collection::vec(
+                prop_oneof![
+                    Just(b'('),
+                    Just(b')'),
+                    Just(b'['),
+                    Just(b']'),
+                    Just(b','),
+                    Just(b':'),
+                    Just(b'"'),
+                    Just(b'9'),
+                    any::<u8>()
+                ],
+                1..16
+            )
+        )
+            .prop_map(|(p, b)| Mutation::Insert(p, b)),
+        (any::<usize>(), 1..256usize).prop_map(|(p, n)| Mutation::Duplicate(p, n)),
+        (any::<usize>(), any::<u8>()).prop_map(|(p, b)| Mutation::Flip(p, b)),
+        (any::<usize>(), prop::sample::select(EXTREMES)).prop_map(|(p, s)| Mutation::Number(p, s)),
+        (any::<usize>(), 1..2000usize).prop_map(|(p, n)| Mutation::Nest(p, n)),
+    ]
+}
+
+fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
+    let at = |p: usize, len: usize| if len == 0 { 0 } else { p % (len + 1) };
+    match m {
+        Mutation::Delete(p, n) => {
+            let s = at(*p, b.len());
+            let e = (s + n).min(b.len());
+            b.drain(s..e);
+        }
+        Mutation::Insert(p, bytes) => {
+            let s = at(*p, b.len());
+            b.splice(s..s, bytes.iter().copied());
+        }
+        Mutation::Duplicate(p, n) => {
+            let s = at(*p, b.len());
+            let e = (s + n).min(b.len());
+            let piece = b[s..e].to_vec();
+            b.splice(e..e, piece);
+        }
+        Mutation::Flip(p, x) => {
+            if !b.is_empty() {
+                let s = p % b.len();
+                b[s] ^= x | 1;
+            }
+        }
+        Mutation::Number(p, s) => {
+            // replace the number nearest after p
+            let start = at(*p, b.len());
+            if let Some(i) = (start..b.len()).find(|&i| b[i].is_ascii_digit()) {
+                let mut j = i;
+                while j < b.len() && (b[j].is_ascii_digit() || b[j] == b'.' || b[j] == b'e') {
+                    j += 1;
+                }
+                b.splice(i..j, s.bytes());
+            }
+        }
+        Mutation::Nest(p, n) => {
+            let s = at(*p, b.len());
+            let open = "(".repeat(*n);
+            b.splice(s..s, open.bytes());
+        }
+    }
+    b
+}
+
+fn peak_rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("VmHWM:"))
+                .and_then(|l| l.split_whitespace().nth(1)?.parse().ok())
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn mutated_scenes_never_panic_hang_or_blow_up() {
+    let mut originals = vec![];
+    for e in std::fs::read_dir("scenes").unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "ron") {
+            originals.push((p.display().to_string(), std::fs::read(&p).unwrap()));
+        }
+    }
+    originals.sort();
+    let cases: u32 = std::env::var("PN_AVOID_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10_000);
+    let mut runner = TestRunner::new(Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let n = originals.len();
+    let stats = std::cell::RefCell::new((0u64, 0u64, Duration::ZERO));
+    let kinds = std::cell::RefCell::new(std::collections::BTreeMap::<String, u64>::new());
+    let strategy = (0..n, prop::collection::vec(mutation(), 1..4));
+    let result = runner.run(&strategy, |(k, muts)| {
+        let (name, bytes) = &originals[k];
+        let bytes = muts.iter().fold(bytes.clone(), |b, m| apply(b, m));
+        let t = Instant::now();
+        let r = std::panic::catch_unwind(|| pn_avoid::scene::parse_bytes(name, &bytes));
+        let took = t.elapsed();
+        {
+            let mut st = stats.borrow_mut();
+            st.2 = st.2.max(took);
+        }
+        match r {
+            Err(_) => return Err(TestCaseError::fail(format!("panic on {muts:?}"))),
+            Ok(Ok(scene)) => {
+                stats.borrow_mut().0 += 1;
+                // the limits hold for whatever loaded
+                let bodies = scene.uavs.len() + scene.obstacles.len();
+                prop_assert!(bodies <= pn_avoid::scene::MAX_BODIES);
+                prop_assert!(scene.steps <= pn_avoid::scene::MAX_STEPS);
+                prop_assert!(scene.config.dt > 0.0 && scene.config.dt.is_finite());
+            }
+            Ok(Err(e)) => {
+                stats.borrow_mut().1 += 1;
+                let msg = e.to_string();
+                prop_assert!(
+                    msg.starts_with(name.as_str()),
+                    "message names the file: {msg}"
+                );
+                let kind = match e {
+                    pn_avoid::scene::SceneError::Parse { .. } => "parse (line:column)",
+                    pn_avoid::scene::SceneError::Invalid { .. } => "invalid (entity, field)",
+                    pn_avoid::scene::SceneError::NotText { .. } => "not text",
+                    pn_avoid::scene::SceneError::TooLarge { .. } => "too large",
+                    _ => "other",
+                };
+                *kinds.borrow_mut().entry(kind.to_string()).or_default() += 1;
+            }
+        }
+        // a hang guard, not a speed measurement
+        prop_assert!(took < Duration::from_secs(30), "{took:?} on {muts:?}");
+        Ok(())
+    });
+    let rss = peak_rss_kib();
+    let (ok, errors, slowest) = *stats.borrow();
+    let kinds = kinds.borrow();
+    println!(
+        "{cases} cases: {ok} loaded, {errors} errors {kinds:?}; slowest {slowest:?}; peak RSS {} MiB",
+        rss / 1024
+    );
+    result.unwrap();
+    // bounded memory: the largest scene a file may ask for, plus the test
+    assert!(rss < 2 * 1024 * 1024, "peak RSS {rss} KiB");
+}
+
+#[test]
+fn limits_have_clear_errors() {
+    let big = vec![b' '; (pn_avoid::scene::MAX_FILE_BYTES + 1) as usize];
+    let e = pn_avoid::scene::parse_bytes("big.ron", &big).unwrap_err();
+    assert!(e.to_string().contains("larger than the limit"), "{e}");
+    let deep = format!("{}{}", "(".repeat(100_000), ")".repeat(100_000));
+    let e = pn_avoid::scene::parse_bytes("deep.ron", deep.as_bytes()).unwrap_err();
+    assert!(e.to_string().starts_with("deep.ron:1:"), "{e}");
+    let many = r#"(name: "x", dt_s: 0.1, duration_s: 1.0, generators: [Grid(counts: (1000, 1000, 1000), spacing_m: 100, centre_m: (0, 0, 0), heading_deg: 0, distance_m: 10, speed_mps: 1, seed: 1)])"#;
+    let e = pn_avoid::scene::parse_bytes("many.ron", many.as_bytes()).unwrap_err();
+    assert!(e.to_string().contains("exceeds the limit of 200000"), "{e}");
+    let long = r#"(name: "x", dt_s: 1e-9, duration_s: 1e9)"#;
+    let e = pn_avoid::scene::parse_bytes("long.ron", long.as_bytes()).unwrap_err();
+    assert!(e.to_string().contains("exceeds the limit"), "{e}");
+}
