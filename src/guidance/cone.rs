@@ -4,6 +4,8 @@
 //!
 //! Entry point: [`collision_cone_check`].
 
+use std::f64::consts::FRAC_PI_2;
+
 use super::error::GuidanceError;
 use super::geometry::{PlaneDecomposition, wrap_angle};
 
@@ -129,7 +131,7 @@ pub struct ConeCheck {
     /// The four tangent options in [`Side::PRIORITY`] order; `None` where the
     /// plane is degenerate (horizontal when r <= R_p or the relative velocity
     /// has no horizontal part; every option when the relative velocity is
-    /// zero).
+    /// zero) or the tangent is unreachable (a vertical tangent beyond ±90°).
     pub options: [Option<TangentOption>; 4],
 }
 
@@ -250,7 +252,11 @@ pub fn collision_cone_check(
                 Plane::Horizontal => geom.rel_heading,
                 Plane::Vertical => geom.rel_flight_path,
             };
-            if let Some(target) = tangent_angle(geom, side) {
+            // an elevation beyond ±90° is not a flight-path angle: that
+            // vertical tangent is unreachable (a UAV climbing vertically at
+            // an obstacle straight above can only pitch down, away from it)
+            let reachable = |t: f64| side.plane() == Plane::Horizontal || t.abs() <= FRAC_PI_2;
+            if let Some(target) = tangent_angle(geom, side).filter(|&t| reachable(t)) {
                 let change = match side.plane() {
                     Plane::Horizontal => wrap_angle(target - current),
                     Plane::Vertical => target - current,
