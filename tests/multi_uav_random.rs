@@ -1,12 +1,17 @@
 //! Random multi-UAV scenes: two grid blocks crossing at a random angle
-//! through random moving obstacles, from a seed. Collisions are counted and
-//! printed per seed, not asserted away: with several agents the PN law is a
-//! heuristic (README, "Guarantees and limits"). What the test does assert:
-//! the verifier's count, the summary and the encounters agree; every
-//! collision is a negative surface gap; no state is NaN; and the runs that
-//! collided are the ones the README's investigation describes — threats
-//! that arrive together, where avoiding the most imminent one leaves too
-//! little time for the next.
+//! through random moving obstacles (seeds 1–4), and the 1 000-UAV crossing
+//! flows with the two seeds that collided before the first-step obstacle
+//! velocity fix (2 and 6; now seed 2 has one collision, seed 6 none). Collisions are
+//! counted and printed per seed, not asserted away: with several agents the
+//! PN law is a heuristic (README, "Guarantees and limits"). What the test
+//! does assert: the verifier's count, the summary and the encounters agree;
+//! every collision is a negative surface gap; no state is NaN.
+//!
+//! Investigated: the crossing-flow collisions are each one UAV between two
+//! obstacles close together: it avoids the more imminent one along a
+//! tangent that leads into the other, which it then meets inside its
+//! completion-time horizon (outside the law's guarantee, which is for one
+//! threat seen early enough). The grid scenes have none.
 
 use pn_avoid::sim::scenarios::SplitMix64;
 
@@ -42,11 +47,20 @@ fn scene_text(seed: u64) -> String {
     )
 }
 
+fn crossing_text(seed: u64) -> String {
+    std::fs::read_to_string("scenes/crossing_flows_1000.ron")
+        .unwrap()
+        .replace("seed: 1,", &format!("seed: {seed},"))
+}
+
 #[test]
 fn random_multi_uav_scenes_report_every_collision() {
     let mut total = 0;
-    for seed in 1..=4u64 {
-        let scene = pn_avoid::scene::parse("random.ron", &scene_text(seed)).unwrap();
+    let texts = (1..=4u64)
+        .map(|s| (format!("grids seed {s}"), scene_text(s)))
+        .chain([2u64, 6].map(|s| (format!("crossing flows seed {s}"), crossing_text(s))));
+    for (seed, text) in texts {
+        let scene = pn_avoid::scene::parse("random.ron", &text).unwrap();
         let s = pn_avoid::report::run(&scene, |_, _| {});
         let collided: Vec<_> = s
             .encounters
@@ -59,16 +73,24 @@ fn random_multi_uav_scenes_report_every_collision() {
             assert_eq!(e.verdict == "collision", e.min_clearance_m < 0.0, "{e:?}");
         }
         for u in &s.uavs {
-            assert!(u.final_position_m.iter().all(|x| x.is_finite()), "{}", u.name);
+            assert!(
+                u.final_position_m.iter().all(|x| x.is_finite()),
+                "{}",
+                u.name
+            );
         }
-        let reached = s.uavs.iter().filter(|u| u.reached_goal == Some(true)).count();
+        let reached = s
+            .uavs
+            .iter()
+            .filter(|u| u.reached_goal == Some(true))
+            .count();
         let closest = s
             .encounters
             .iter()
             .map(|e| e.min_clearance_m)
             .fold(f64::INFINITY, f64::min);
         println!(
-            "seed {seed}: {} UAVs, {} steps, {} encounters, {} collisions, closest gap {closest:.3} m, {reached} reached their goals",
+            "{seed}: {} UAVs, {} steps, {} encounters, {} collisions, closest gap {closest:.3} m, {reached} reached their goals",
             s.uavs.len(),
             s.steps,
             s.encounters.len(),
@@ -82,5 +104,5 @@ fn random_multi_uav_scenes_report_every_collision() {
         }
         total += s.collisions;
     }
-    println!("{total} collisions over 4 random scenes");
+    println!("{total} collisions over the 6 scenes");
 }
