@@ -1,15 +1,24 @@
-//! Benchmarks, one group per concern:
+//! Benchmarks, one group per concern (seeded scenes from `benches/common.rs`,
+//! 10 % moving obstacles, dt 0.05 s, sensing 600 m, horizon 6 s):
 //!
 //! * `guidance_maths`: one collision-cone check, one PN command (pure
 //!   maths, Table 1 geometry);
-//! * `step`: the plugin's whole fixed step (sensing, guidance, actuation,
-//!   rapier step, writeback) on seeded crossing-flow scenes with 10 %
-//!   moving obstacles, at 1 000 and 10 000 UAVs, with the verifier off and
-//!   on (default settings, radius 100 m).
+//! * `avoidance`: the avoidance computation alone, given the same neighbour
+//!   candidates: the plugin's `guide_uavs` system (cone checks, threat
+//!   selection, PN command) against ORCA (dodgy_3d's raw
+//!   `Agent::compute_avoiding_velocity`) for every UAV of a warmed-up scene;
+//! * `step`: the whole fixed step (sensing, guidance, actuation, rapier
+//!   step, writeback, and the verifier when on), crossing flows and a
+//!   sphere, 100 to 100 000 UAVs: PN with the verifier off and on, ORCA in
+//!   place of PN, and PN with all-pairs sensing in place of the BVH (up to
+//!   10 000 UAVs).
 //!
-//! One thread by default (`PN_AVOID_THREADS=2` for two). Run:
-//! `cargo bench --bench step`. The step group reports the time per step;
-//! divide by the UAV count for the cost per UAV-step.
+//! One thread by default, `PN_AVOID_THREADS=2` for two. `PN_AVOID_SIZES`
+//! (comma-separated) picks the sizes. Each scene is warmed up for 100 steps
+//! (5 s) before timing; a step is timed as it advances the scene, for at
+//! most 200 steps before the scene is rebuilt. Run: `cargo bench --bench
+//! step`; the step group reports time per step: divide by the UAV count for
+//! the cost per UAV-step (BENCHMARKS.md).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -22,14 +31,26 @@ use pn_avoid::guidance::{
     ObstacleState, OverloadLimit, Side, UavState, avoidance_vector, collision_cone_check,
     plane_decomposition, pn_command,
 };
-use pn_avoid::sim::scenarios::CrossingFlows;
 use pn_avoid::sim::*;
+
+mod common;
+use common::Kind;
+
+const WARMUP: usize = 100;
+const BUDGET: usize = 200;
 
 fn threads() -> usize {
     std::env::var("PN_AVOID_THREADS")
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1)
+}
+
+fn sizes() -> Vec<usize> {
+    std::env::var("PN_AVOID_SIZES")
+        .ok()
+        .map(|s| s.split(',').filter_map(|x| x.trim().parse().ok()).collect())
+        .unwrap_or_else(|| vec![100, 1_000, 10_000, 100_000])
 }
 
 fn guidance_maths(c: &mut Criterion) {
@@ -62,10 +83,28 @@ fn guidance_maths(c: &mut Criterion) {
     g.finish();
 }
 
-/// A crossing-flow scene of `n` UAVs and n/10 obstacles at the density of
-/// the 1 000-UAV test (the square grows with √n), advanced `warmup` steps
-/// so that the flows have met.
-fn scene(n: usize, warmup: usize, verify: bool) -> (World, Schedule) {
+/// A variant of the whole step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Variant {
+    Pn,
+    PnVerified,
+    Orca,
+    AllPairs,
+}
+
+impl Variant {
+    fn name(self) -> &'static str {
+        match self {
+            Variant::Pn => "pn_verifier_off",
+            Variant::PnVerified => "pn_verifier_on",
+            Variant::Orca => "orca_verifier_off",
+            Variant::AllPairs => "pn_all_pairs",
+        }
+    }
+}
+
+/// A scene of `n` UAVs advanced `warmup` steps.
+fn scene(kind: Kind, n: usize, variant: Variant, warmup: usize) -> (World, Schedule) {
     let mut world = World::new();
     let mut schedule = Schedule::default();
     if threads() == 1 {
@@ -73,21 +112,16 @@ fn scene(n: usize, warmup: usize, verify: bool) -> (World, Schedule) {
     } else {
         schedule.set_executor(MultiThreadedExecutor::new());
     }
-    let cfg = SimConfig {
-        dt: 0.05,
-        sensing_range: 600.0,
-        horizon: 6.0,
-        ..Default::default()
-    };
-    install(&mut world, &mut schedule, cfg).unwrap();
-    world.resource_mut::<Verification>().enabled = verify;
-    CrossingFlows {
-        uavs: n,
-        obstacles: n / 10,
-        block: 3000.0 * (n as f64 / 1000.0).sqrt(),
-        ..Default::default()
+    let mut cfg = common::bench_config();
+    if variant == Variant::AllPairs {
+        cfg.sensing = Sensing::AllPairs;
     }
-    .spawn(&mut world);
+    install(&mut world, &mut schedule, cfg).unwrap();
+    world.resource_mut::<Verification>().enabled = variant == Variant::PnVerified;
+    common::spawn_scene(kind, n, &mut world);
+    if variant == Variant::Orca {
+        common::use_orca(&mut world, &mut schedule);
+    }
     for _ in 0..warmup {
         schedule.run(&mut world);
     }
@@ -95,37 +129,69 @@ fn scene(n: usize, warmup: usize, verify: bool) -> (World, Schedule) {
 }
 
 fn step(c: &mut Criterion) {
-    let mut g = c.benchmark_group("step");
-    g.sample_size(20);
-    g.measurement_time(Duration::from_secs(20));
-    for verify in [false, true] {
-        for n in [1_000usize, 10_000] {
-            // the flows meet after ~15 s (300 steps) and are through by ~75 s
-            let (warmup, budget) = (300, 600);
-            let (mut world, mut schedule) = scene(n, warmup, verify);
-            let mut done = 0;
-            g.throughput(Throughput::Elements(n as u64));
-            let name = if verify {
-                "verifier_on"
-            } else {
-                "verifier_off"
-            };
-            g.bench_with_input(BenchmarkId::new(name, n), &n, |b, &n| {
-                b.iter_custom(|iters| {
-                    let mut total = Duration::ZERO;
-                    for _ in 0..iters {
-                        if done >= budget {
-                            (world, schedule) = scene(n, warmup, verify);
-                            done = 0;
+    let mut g = c.benchmark_group(format!("step_{}t", threads()));
+    g.sample_size(10);
+    g.warm_up_time(Duration::from_millis(500));
+    for kind in [Kind::Crossing, Kind::Sphere] {
+        for n in sizes() {
+            for variant in [
+                Variant::Pn,
+                Variant::PnVerified,
+                Variant::Orca,
+                Variant::AllPairs,
+            ] {
+                if variant == Variant::AllPairs && n > 10_000 {
+                    continue; // quadratic: 100 000² pairs a step is not bearable
+                }
+                g.measurement_time(Duration::from_secs(if n >= 100_000 { 20 } else { 5 }));
+                let (mut world, mut schedule) = scene(kind, n, variant, WARMUP);
+                let mut done = 0;
+                g.throughput(Throughput::Elements(n as u64));
+                let id = BenchmarkId::new(format!("{}/{}", kind.name(), variant.name()), n);
+                g.bench_with_input(id, &n, |b, &n| {
+                    b.iter_custom(|iters| {
+                        let mut total = Duration::ZERO;
+                        for _ in 0..iters {
+                            if done >= BUDGET {
+                                (world, schedule) = scene(kind, n, variant, WARMUP);
+                                done = 0;
+                            }
+                            let t = Instant::now();
+                            schedule.run(&mut world);
+                            total += t.elapsed();
+                            done += 1;
                         }
-                        let t = Instant::now();
-                        schedule.run(&mut world);
-                        total += t.elapsed();
-                        done += 1;
-                    }
-                    total
-                })
-            });
+                        total
+                    })
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+/// The avoidance computation alone, on a warmed-up scene's neighbours: the
+/// Guide system for PN, the ORCA system for ORCA (each in a schedule of its
+/// own, on identical worlds).
+fn avoidance(c: &mut Criterion) {
+    let mut g = c.benchmark_group(format!("avoidance_{}t", threads()));
+    g.sample_size(20);
+    g.measurement_time(Duration::from_secs(5));
+    for kind in [Kind::Crossing, Kind::Sphere] {
+        for n in [1_000usize, 10_000] {
+            g.throughput(Throughput::Elements(n as u64));
+            let (mut pn_world, _) = scene(kind, n, Variant::Pn, WARMUP);
+            let mut pn = Schedule::default();
+            pn.set_executor(SingleThreadedExecutor::new());
+            pn.add_systems(pn_avoid::sim::guide::guide_uavs);
+            let id = BenchmarkId::new(format!("{}/pn_guide", kind.name()), n);
+            g.bench_with_input(id, &n, |b, _| b.iter(|| pn.run(&mut pn_world)));
+            let (mut orca_world, _) = scene(kind, n, Variant::Pn, WARMUP);
+            let mut orca = Schedule::default();
+            orca.set_executor(SingleThreadedExecutor::new());
+            orca.add_systems(common::orca_uavs);
+            let id = BenchmarkId::new(format!("{}/orca", kind.name()), n);
+            g.bench_with_input(id, &n, |b, _| b.iter(|| orca.run(&mut orca_world)));
         }
     }
     g.finish();
@@ -141,6 +207,7 @@ fn init_pool() {
 fn benches(c: &mut Criterion) {
     init_pool();
     guidance_maths(c);
+    avoidance(c);
     step(c);
 }
 

@@ -2,14 +2,19 @@
 //! and prints the median time of each system set (Sync, Sense, Guide,
 //! Actuate, Step, Writeback, Record) per step and per UAV-step.
 //!
-//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify]`
+//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--warmup K]`
+//!
+//! The scenes are the benchmarks' (`benches/common.rs`), warmed up for K
+//! steps (default 100).
 
 use std::time::Instant;
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
-use pn_avoid::sim::scenarios::{Antipodal, CrossingFlows, Fleet, Layout, ObstacleBox, Occupancy};
 use pn_avoid::sim::*;
+
+#[path = "../benches/common.rs"]
+mod common;
 
 #[derive(Resource, Default)]
 struct Marks(Vec<Instant>);
@@ -24,13 +29,23 @@ fn main() {
     let n: usize = args.get(1).and_then(|s| s.parse().ok()).unwrap_or(10_000);
     let steps: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(100);
     let verify = args.iter().any(|a| a == "--verify");
+    let orca = args.iter().any(|a| a == "--orca");
+    let all_pairs = args.iter().any(|a| a == "--all-pairs");
+    let warmup: usize = args
+        .iter()
+        .position(|a| a == "--warmup")
+        .and_then(|i| args.get(i + 1)?.parse().ok())
+        .unwrap_or(100);
     bevy_tasks::ComputeTaskPool::get_or_init(|| {
         bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
     });
     let mut world = World::new();
     let mut schedule = Schedule::default();
     schedule.set_executor(SingleThreadedExecutor::new());
-    let (cfg, warmup) = scene_config(&kind);
+    let mut cfg = common::bench_config();
+    if all_pairs {
+        cfg.sensing = Sensing::AllPairs;
+    }
     install(&mut world, &mut schedule, cfg).unwrap();
     world.resource_mut::<Verification>().enabled = verify;
     world.init_resource::<Marks>();
@@ -51,7 +66,15 @@ fn main() {
             None => schedule.add_systems(mark.after(*s)),
         };
     }
-    spawn(&kind, n, &mut world);
+    let scene = if kind == "sphere" {
+        common::Kind::Sphere
+    } else {
+        common::Kind::Crossing
+    };
+    common::spawn_scene(scene, n, &mut world);
+    if orca {
+        common::use_orca(&mut world, &mut schedule);
+    }
     for _ in 0..warmup {
         schedule.run(&mut world);
     }
@@ -73,7 +96,9 @@ fn main() {
     };
     let t = median(&mut total);
     println!(
-        "{kind}, {n} UAVs, verifier {}: median step {:.3} ms = {:.3} µs per UAV-step",
+        "{kind}, {n} UAVs, {}{}, verifier {}: median step {:.3} ms = {:.3} µs per UAV-step",
+        if orca { "ORCA" } else { "PN" },
+        if all_pairs { ", all-pairs sensing" } else { "" },
         if verify { "on" } else { "off" },
         t * 1e3,
         t * 1e6 / n as f64
@@ -87,64 +112,5 @@ fn main() {
             m * 1e6 / n as f64,
             100.0 * m / t
         );
-    }
-}
-
-/// The benchmark scenes' settings and warm-up (steps until the UAVs meet).
-fn scene_config(kind: &str) -> (SimConfig, usize) {
-    let cfg = SimConfig {
-        dt: 0.05,
-        sensing_range: 600.0,
-        horizon: 6.0,
-        ..Default::default()
-    };
-    match kind {
-        "sphere" => (cfg, 1200),
-        _ => (cfg, 300),
-    }
-}
-
-fn spawn(kind: &str, n: usize, world: &mut World) {
-    let scale = (n as f64 / 1000.0).sqrt();
-    match kind {
-        "sphere" => {
-            let radius = 5000.0 * scale;
-            let g = Antipodal {
-                layout: Layout::Sphere,
-                uavs: n,
-                radius,
-                centre: Default::default(),
-                seed: 1,
-                jitter: 0.1,
-                fleet: Fleet::default(),
-            }
-            .generate();
-            let mut occ = Occupancy::new(200.0);
-            for u in &g.uavs {
-                occ.insert(u.motion.position, u.uav.radius);
-            }
-            let h = 0.6 * radius;
-            let o = ObstacleBox {
-                count: n / 10,
-                min: glam::DVec3::splat(-h),
-                max: glam::DVec3::splat(h),
-                radius: (20.0, 50.0),
-                speed: (5.0, 20.0),
-                horizontal: false,
-                seed: 2,
-            }
-            .generate(&mut occ);
-            g.spawn(world);
-            o.spawn(world);
-        }
-        _ => {
-            CrossingFlows {
-                uavs: n,
-                obstacles: n / 10,
-                block: 3000.0 * scale,
-                ..Default::default()
-            }
-            .spawn(world);
-        }
     }
 }

@@ -150,7 +150,7 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
     let strategy = (0..n, prop::collection::vec(mutation(), 1..4));
     let result = runner.run(&strategy, |(k, muts)| {
         let (name, bytes) = &originals[k];
-        let bytes = muts.iter().fold(bytes.clone(), |b, m| apply(b, m));
+        let bytes = muts.iter().fold(bytes.clone(), apply);
         let t = Instant::now();
         let r = std::panic::catch_unwind(|| pn_avoid::scene::parse_bytes(name, &bytes));
         let took = t.elapsed();

@@ -85,6 +85,17 @@ pub fn sense_neighbors(
             return;
         }
         let p = motion.position;
+        if cfg.sensing == super::Sensing::AllPairs {
+            let r2 = range * range;
+            sensed.extend(
+                physics
+                    .table
+                    .iter()
+                    .flatten()
+                    .filter(|n| n.entity != me && (n.position - p).length_squared() <= r2),
+            );
+            return;
+        }
         if cand.age == 0 || cand.generation != physics.generation {
             // nodes whose box comes within `reach` of the UAV (a sphere
             // test, which prunes the cube's corners)

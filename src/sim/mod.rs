@@ -132,6 +132,20 @@ pub struct SimConfig {
     /// unless a body accelerates beyond 1.25 v_max within the window; a
     /// newly spawned body triggers a fresh query at once.
     pub sense_every: u32,
+    /// How neighbours are found: through rapier's BVH (default), or by
+    /// testing every body (a baseline for benchmarks; quadratic).
+    pub sensing: Sensing,
+}
+
+/// The neighbour search of [`SimConfig::sensing`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sensing {
+    /// Rapier's broad-phase BVH, candidates reused for
+    /// [`SimConfig::sense_every`] steps.
+    #[default]
+    Bvh,
+    /// Every body against every UAV, every step: O(n²), for comparison.
+    AllPairs,
 }
 
 impl Default for SimConfig {
@@ -146,6 +160,7 @@ impl Default for SimConfig {
             goal_tolerance: 10.0,
             margin: 0.005,
             sense_every: 5,
+            sensing: Sensing::Bvh,
         }
     }
 }

@@ -143,6 +143,8 @@ pub struct EncounterRecord {
     pub radii: f64,
     /// Time the pair first came within the verification radius, s.
     pub first_seen: f64,
+    /// Last time the pair was within the verification radius, s.
+    pub last_seen: f64,
     /// Minimum centre distance, m.
     pub min_distance: f64,
     /// Minimum surface gap (negative: penetration depth), m.
@@ -341,6 +343,7 @@ impl Verifier {
                 other: b.id,
                 radii,
                 first_seen: t,
+                last_seen: t,
                 min_distance: f64::INFINITY,
                 min_clearance: f64::INFINITY,
                 time: t,
@@ -350,6 +353,7 @@ impl Verifier {
                 verdict: Verdict::ClearMiss,
             }
         });
+        rec.last_seen = t;
         rec.contact_found |= contact;
         if min_d < rec.min_distance {
             rec.min_distance = min_d;
@@ -365,6 +369,23 @@ impl Verifier {
         let mut v: Vec<_> = self.encounters.values().copied().collect();
         v.sort_by_key(|r| (r.uav, r.other));
         v
+    }
+
+    /// Removes and returns, ordered by (uav, other), the encounters whose
+    /// pair has not been within the verification radius since `before` (s):
+    /// finished encounters. A long run that drains them as it goes keeps
+    /// the verifier's memory bounded by the pairs currently close; a pair
+    /// that meets again later starts a new record.
+    pub fn drain_finished(&mut self, before: f64) -> Vec<EncounterRecord> {
+        let mut done: Vec<EncounterRecord> = self
+            .encounters
+            .values()
+            .filter(|r| r.last_seen < before)
+            .copied()
+            .collect();
+        self.encounters.retain(|_, r| r.last_seen >= before);
+        done.sort_by_key(|r| (r.uav, r.other));
+        done
     }
 
     /// Number of encounters judged collisions.
