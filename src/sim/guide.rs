@@ -181,9 +181,12 @@ pub fn guide_one(
     if g.mode == Mode::Arrived {
         return;
     }
+    // the velocity, once (trigonometry is a large part of a cruising UAV's
+    // cost)
+    let v_uav = flight.velocity();
     // reached: the goal is within the tolerance of this step's path
     if let Some(goal) = uav.goal
-        && segment_distance(motion.position, flight.velocity() * cfg.dt, goal) <= cfg.goal_tolerance
+        && segment_distance(motion.position, v_uav * cfg.dt, goal) <= cfg.goal_tolerance
     {
         end_maneuver(g);
         g.mode = Mode::Arrived;
@@ -204,7 +207,6 @@ pub fn guide_one(
     let neighbors = if uav.avoids { neighbors } else { &[] };
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
-    let v_uav = flight.velocity();
     for (i, n) in neighbors.iter().enumerate() {
         let rp = (n.radius + uav.radius) * inflate;
         // Cheap exact filter first: only bodies that are predicted threats
@@ -359,8 +361,17 @@ pub fn guide_one(
 
     // No manoeuvre: turn toward the goal, or hold course.
     if let Some(goal) = uav.goal {
+        // cruising straight at the goal (within 1e-9 rad): nothing to turn
+        let d = goal - motion.position;
+        if g.mode == Mode::Cruise
+            && v_uav.dot(d) > 0.0
+            && v_uav.cross(d).length_squared()
+                <= 1e-18 * v_uav.length_squared() * d.length_squared()
+        {
+            return;
+        }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
-            Ok(c) if turn_is_unsafe(&state, flight, &c.rates, motion, neighbors, uav, cfg) => {
+            Ok(c) if turn_is_unsafe(&state, v_uav, &c.rates, motion, neighbors, uav, cfg) => {
                 // hold course this step: the turn would aim at a neighbour
                 g.rates = Default::default();
                 g.mode = if c.angle_to_goal <= cfg.convergence_tolerance {
@@ -390,7 +401,7 @@ pub fn guide_one(
 /// range (found by the crossing-flow scenes: UAVs resuming into each other).
 fn turn_is_unsafe(
     state: &UavState,
-    flight: &Flight,
+    velocity: DVec3,
     rates: &crate::guidance::UavRates,
     motion: &Motion,
     neighbors: &[Neighbor],
@@ -400,9 +411,9 @@ fn turn_is_unsafe(
     if *rates == crate::guidance::UavRates::default() {
         return false;
     }
-    let (heading, flight_path) = rates.advance_angles(flight.heading, flight.flight_path, cfg.dt);
+    let (heading, flight_path) = rates.advance_angles(state.heading, state.flight_path, cfg.dt);
     let next = crate::guidance::geometry::velocity_from_angles(state.speed, heading, flight_path);
-    let now = to_na(flight.velocity());
+    let now = to_na(velocity);
     neighbors.iter().any(|n| {
         let los = to_na(n.position - motion.position);
         let w = to_na(n.velocity);

@@ -303,10 +303,17 @@ pub(crate) fn actuate_uavs(
     mut commands: Commands,
     cfg: Res<SimConfig>,
     mut physics: ResMut<Physics>,
-    mut q: Query<(Entity, &Uav, &mut Flight, &Guidance, &PhysicsHandle)>,
+    mut q: Query<(
+        Entity,
+        &Uav,
+        &mut Flight,
+        &mut Motion,
+        &Guidance,
+        &PhysicsHandle,
+    )>,
 ) {
     let dt = cfg.dt;
-    for (entity, uav, mut flight, g, h) in &mut q {
+    for (entity, uav, mut flight, mut motion, g, h) in &mut q {
         if g.mode == Mode::Arrived {
             physics.remove(entity);
             commands.entity(entity).remove::<PhysicsHandle>();
@@ -319,6 +326,8 @@ pub(crate) fn actuate_uavs(
             r.advance_angles(flight.heading, flight.flight_path, dt);
         let v1 = flight.velocity();
         physics.world.bodies[h.body].set_linvel((v0 + v1) * 0.5, true);
+        // the new velocity, for the writeback
+        motion.velocity = v1;
     }
 }
 
@@ -395,10 +404,10 @@ pub(crate) fn write_back(
         let body = &mut physics.world.bodies[h.body];
         m.position = body.translation();
         m.velocity = match flight {
-            Some(f) => {
-                let v = f.velocity();
-                body.set_linvel(v, false);
-                v
+            // the flight's velocity, as the actuation computed it
+            Some(_) => {
+                body.set_linvel(m.velocity, false);
+                m.velocity
             }
             None => body.linvel(),
         };

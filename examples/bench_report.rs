@@ -1,0 +1,201 @@
+//! Reads criterion's results (`target/criterion/**/new/estimates.json` and
+//! `benchmark.json`, written by `cargo bench --bench step`) and prints the
+//! tables of BENCHMARKS.md — medians, ns per UAV-step, ratios between
+//! variants measured in the same run — and draws the log-log plot of step
+//! time against UAV count (`docs/bench_step.png`).
+//!
+//! `cargo run --release --example bench_report [-- CRITERION_DIR [PNG]]`
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+#[derive(Debug, Clone)]
+struct Result {
+    group: String,
+    function: String,
+    value: Option<u64>,
+    median_ns: f64,
+}
+
+fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        if p.is_dir() {
+            walk(&p, out);
+        } else if p.ends_with("new/benchmark.json") {
+            out.push(p);
+        }
+    }
+}
+
+fn load(dir: &Path) -> Vec<Result> {
+    let mut files = Vec::new();
+    walk(dir, &mut files);
+    let mut out = Vec::new();
+    for f in files {
+        let (Ok(b), Ok(e)) = (
+            std::fs::read_to_string(&f),
+            std::fs::read_to_string(f.with_file_name("estimates.json")),
+        ) else {
+            continue;
+        };
+        let (Ok(b), Ok(e)) = (
+            serde_json::from_str::<serde_json::Value>(&b),
+            serde_json::from_str::<serde_json::Value>(&e),
+        ) else {
+            continue;
+        };
+        out.push(Result {
+            group: b["group_id"].as_str().unwrap_or_default().to_string(),
+            function: b["function_id"].as_str().unwrap_or_default().to_string(),
+            value: b["value_str"].as_str().and_then(|v| v.parse().ok()),
+            median_ns: e["median"]["point_estimate"].as_f64().unwrap_or(f64::NAN),
+        });
+    }
+    out.sort_by(|a, b| (&a.group, &a.function, a.value).cmp(&(&b.group, &b.function, b.value)));
+    out
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let dir = PathBuf::from(args.first().map_or("target/criterion", String::as_str));
+    let png = PathBuf::from(args.get(1).map_or("docs/bench_step.png", String::as_str));
+    let results = load(&dir);
+    if results.is_empty() {
+        eprintln!("no criterion results under {}", dir.display());
+        std::process::exit(2);
+    }
+    // single measurements
+    for r in results.iter().filter(|r| r.value.is_none()) {
+        println!("{}/{}: median {:.1} ns", r.group, r.function, r.median_ns);
+    }
+    // avoidance-only: PN vs ORCA per agent
+    println!("\n| group | scene | UAVs | PN guide, ns/UAV | ORCA, ns/UAV | ORCA / PN |");
+    println!("|---|---|---|---|---|---|");
+    let by_key: BTreeMap<(String, String, u64), f64> = results
+        .iter()
+        .filter_map(|r| Some(((r.group.clone(), r.function.clone(), r.value?), r.median_ns)))
+        .collect();
+    for ((group, function, n), pn) in &by_key {
+        if !group.starts_with("avoidance") || !function.ends_with("/pn_guide") {
+            continue;
+        }
+        let scene = function.trim_end_matches("/pn_guide");
+        if let Some(orca) = by_key.get(&(group.clone(), format!("{scene}/orca"), *n)) {
+            let (a, b) = (pn / *n as f64, orca / *n as f64);
+            println!(
+                "| {group} | {scene} | {n} | {a:.1} | {b:.1} | {:.2} |",
+                b / a
+            );
+        }
+    }
+    // whole step
+    println!(
+        "\n| group | scene | UAVs | PN off, ns/UAV-step | PN on | on / off | ORCA | ORCA / PN | all-pairs | all-pairs / PN | PN step, ms |"
+    );
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut series: BTreeMap<String, Vec<(f64, f64)>> = BTreeMap::new();
+    for ((group, function, n), t) in &by_key {
+        if group.starts_with("step") {
+            series
+                .entry(format!("{group} {function}"))
+                .or_default()
+                .push((*n as f64, t / 1e6));
+        }
+        if !group.starts_with("step") || !function.ends_with("/pn_verifier_off") {
+            continue;
+        }
+        let scene = function.trim_end_matches("/pn_verifier_off");
+        let get = |v: &str| {
+            by_key
+                .get(&(group.clone(), format!("{scene}/{v}"), *n))
+                .copied()
+        };
+        let per = |x: f64| x / *n as f64;
+        let cell = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{:.0}", per(x)));
+        let ratio = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{:.2}", x / t));
+        let (on, orca, all) = (
+            get("pn_verifier_on"),
+            get("orca_verifier_off"),
+            get("pn_all_pairs"),
+        );
+        println!(
+            "| {group} | {scene} | {n} | {:.0} | {} | {} | {} | {} | {} | {} | {:.3} |",
+            per(*t),
+            cell(on),
+            ratio(on),
+            cell(orca),
+            ratio(orca),
+            cell(all),
+            ratio(all),
+            t / 1e6
+        );
+    }
+    if let Err(e) = plot(&png, &series) {
+        eprintln!("plot: {e}");
+        std::process::exit(2);
+    }
+    println!("\nwrote {}", png.display());
+}
+
+fn plot(
+    png: &Path,
+    series: &BTreeMap<String, Vec<(f64, f64)>>,
+) -> std::result::Result<(), Box<dyn std::error::Error>> {
+    let _ = plotters::style::register_font(
+        "sans-serif",
+        FontStyle::Normal,
+        include_bytes!("../assets/DejaVuSans.ttf"),
+    );
+    let root = BitMapBackend::new(png, (1100, 750)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let all = series.values().flatten();
+    let (x1, y0, y1) = all.fold((1.0f64, f64::INFINITY, 0.0f64), |(a, b, c), p| {
+        (a.max(p.0), b.min(p.1), c.max(p.1))
+    });
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            "Whole fixed step against UAV count (medians)",
+            ("sans-serif", 22),
+        )
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (50.0..x1 * 2.0).log_scale(),
+            (y0 * 0.5..y1 * 2.0).log_scale(),
+        )?;
+    c.configure_mesh()
+        .x_desc("UAVs (10 % as many moving obstacles besides)")
+        .y_desc("step time (ms)")
+        .draw()?;
+    for (k, (name, pts)) in series.iter().enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        c.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
+        c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    }
+    // a slope-1 guide: linear cost
+    if let Some(&(x, y)) = series.values().flatten().next() {
+        c.draw_series(LineSeries::new(
+            [(x, y), (x * 1000.0, y * 1000.0)],
+            BLACK.mix(0.3),
+        ))?
+        .label("slope 1 (linear)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.3)));
+    }
+    c.configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.9))
+        .label_font(("sans-serif", 12))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
