@@ -152,50 +152,81 @@ fn plot(
         FontStyle::Normal,
         include_bytes!("../assets/DejaVuSans.ttf"),
     );
-    let root = BitMapBackend::new(png, (1100, 750)).into_drawing_area();
+    let root = BitMapBackend::new(png, (1600, 750)).into_drawing_area();
     root.fill(&WHITE)?;
     let all = series.values().flatten();
     let (x1, y0, y1) = all.fold((1.0f64, f64::INFINITY, 0.0f64), |(a, b, c), p| {
         (a.max(p.0), b.min(p.1), c.max(p.1))
     });
-    let mut c = ChartBuilder::on(&root)
-        .caption(
-            "Whole fixed step against UAV count (medians)",
-            ("sans-serif", 22),
-        )
-        .margin(15)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d(
-            (50.0..x1 * 2.0).log_scale(),
-            (y0 * 0.5..y1 * 2.0).log_scale(),
-        )?;
-    c.configure_mesh()
-        .x_desc("UAVs (10 % as many moving obstacles besides)")
-        .y_desc("step time (ms)")
-        .draw()?;
-    for (k, (name, pts)) in series.iter().enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
-        c.draw_series(LineSeries::new(pts.iter().copied(), colour.stroke_width(2)))?
-            .label(name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour));
-        c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+    // one panel per thread count (the group name, "step_1t" / "step_2t")
+    let groups: Vec<String> = {
+        let mut g: Vec<String> = series
+            .keys()
+            .filter_map(|k| k.split(' ').next().map(str::to_string))
+            .collect();
+        g.dedup();
+        g
+    };
+    let panels = root.split_evenly((1, groups.len().max(1)));
+    for (panel, group) in panels.iter().zip(&groups) {
+        let mut c = ChartBuilder::on(panel)
+            .caption(
+                format!(
+                    "Whole fixed step, {} (medians)",
+                    group.trim_start_matches("step_")
+                ),
+                ("sans-serif", 22),
+            )
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (50.0..x1 * 2.0).log_scale(),
+                (y0 * 0.5..y1 * 2.0).log_scale(),
+            )?;
+        c.configure_mesh()
+            .x_desc("UAVs (and 10 % as many moving obstacles)")
+            .y_desc("step time (ms)")
+            .draw()?;
+        let mine: Vec<(&String, &Vec<(f64, f64)>)> = series
+            .iter()
+            .filter(|(k, _)| k.starts_with(group.as_str()))
+            .collect();
+        for (k, (name, pts)) in mine.iter().enumerate() {
+            let colour = Palette99::pick(k * 3).to_rgba();
+            let dashed = name.contains("sphere");
+            let label = name.trim_start_matches(group.as_str()).trim().to_string();
+            c.draw_series(LineSeries::new(
+                pts.iter().copied(),
+                colour.stroke_width(if dashed { 1 } else { 3 }),
+            ))?
+            .label(label)
+            .legend(move |(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 20, y)],
+                    colour.stroke_width(if dashed { 1 } else { 3 }),
+                )
+            });
+            c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+        }
+        // slope 1 through the smallest PN point: linear cost
+        if let Some((_, pts)) = mine.iter().find(|(k, _)| k.ends_with("pn_verifier_off"))
+            && let Some(&(x, y)) = pts.first()
+        {
+            c.draw_series(LineSeries::new(
+                [(x, y), (x * 1000.0, y * 1000.0)],
+                BLACK.mix(0.4),
+            ))?
+            .label("slope 1 (linear cost)")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.4)));
+        }
+        c.configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .border_style(BLACK)
+            .background_style(WHITE.mix(0.9))
+            .label_font(("sans-serif", 13))
+            .draw()?;
     }
-    // a slope-1 guide: linear cost
-    if let Some(&(x, y)) = series.values().flatten().next() {
-        c.draw_series(LineSeries::new(
-            [(x, y), (x * 1000.0, y * 1000.0)],
-            BLACK.mix(0.3),
-        ))?
-        .label("slope 1 (linear)")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.3)));
-    }
-    c.configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .border_style(BLACK)
-        .background_style(WHITE.mix(0.9))
-        .label_font(("sans-serif", 12))
-        .draw()?;
     root.present()?;
     Ok(())
 }
