@@ -208,7 +208,16 @@ pub fn guide_one(
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     for (i, n) in neighbors.iter().enumerate() {
-        let rp = (n.radius + uav.radius) * inflate;
+        let rp_true = n.radius + uav.radius;
+        let mut rp = rp_true * inflate;
+        // Inside the margin but outside R_p itself: avoid R_p (the cone of
+        // the inflated sphere does not exist here). Without this the
+        // guidance dropped its threat on entering the margin and flew
+        // straight into R_p (found by the late-sensing sweep).
+        let d2 = (n.position - motion.position).length_squared();
+        if d2 <= rp * rp && d2 > rp_true * rp_true {
+            rp = rp_true;
+        }
         // Cheap exact filter first: only bodies that are predicted threats
         // (or the current one) need the full decomposition.
         if g.threat != Some(n.entity)
