@@ -375,12 +375,9 @@ fn run(
     every: Option<u64>,
     no_plots: bool,
 ) -> ExitCode {
-    let scene = match pn_avoid::scene::load(&path) {
+    let scene = match load_scene(&path) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let bodies = scene.uavs.len() + scene.obstacles.len();
     eprintln!(
@@ -416,15 +413,7 @@ fn run(
     } else {
         every
     };
-    // a progress bar on a terminal; indicatif draws nothing when stderr is
-    // not one
-    let bar = indicatif::ProgressBar::new(scene.steps);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps (eta {eta})",
-        )
-        .expect("valid template"),
-    );
+    let bar = progress_bar(scene.steps, "steps");
     let result =
         pn_avoid::report::run_with(&scene, sink, every, keep, |step, _| bar.set_position(step));
     bar.finish_and_clear();
@@ -595,12 +584,9 @@ fn sweep(
     threads: Option<usize>,
     no_plots: bool,
 ) -> ExitCode {
-    let scene = match pn_avoid::scene::load(&path) {
+    let scene = match load_scene(&path) {
         Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
+        Err(code) => return code,
     };
     let Some(spec) = scene.sweep.clone() else {
         eprintln!("error: {}: no `sweep` section", path.display());
@@ -631,13 +617,7 @@ fn sweep(
         bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
     });
     let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
-    let bar = indicatif::ProgressBar::new(indices.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} runs (eta {eta})",
-        )
-        .expect("valid template"),
-    );
+    let bar = progress_bar(indices.len() as u64, "runs");
     let records = pn_avoid::sweep::run_many(&scene, &spec, seed, &indices, threads, |d| {
         bar.set_position(d)
     });
@@ -711,4 +691,25 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
         shard: None,
     };
     write_sweep(&out, &meta, &records, no_plots)
+}
+
+/// Loads a scene, or prints why not and gives exit code 2.
+fn load_scene(path: &std::path::Path) -> Result<pn_avoid::scene::Scene, ExitCode> {
+    pn_avoid::scene::load(path).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::from(2)
+    })
+}
+
+/// A progress bar over `len` `unit`s on standard error; indicatif draws
+/// nothing when that is not a terminal.
+fn progress_bar(len: u64, unit: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{spinner}} [{{elapsed_precise}}] {{wide_bar}} {{pos}}/{{len}} {unit} (eta {{eta}})"
+        ))
+        .expect("valid template"),
+    );
+    bar
 }

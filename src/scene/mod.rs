@@ -216,45 +216,9 @@ pub enum GeneratorSpec {
         speed_mps: f64,
     },
     /// UAVs evenly on a horizontal ring, each flying to the opposite point.
-    Ring {
-        /// UAVs.
-        uavs: usize,
-        /// Ring radius, m.
-        radius_m: f64,
-        /// UAV speed, m/s.
-        speed_mps: f64,
-        /// Seed of the jitter.
-        seed: u64,
-        /// Centre, m (default the origin).
-        #[serde(default)]
-        centre_m: Option<(f64, f64, f64)>,
-        /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
-        #[serde(default)]
-        jitter: Option<f64>,
-        /// UAV radius, m (default 5).
-        #[serde(default)]
-        uav_radius_m: Option<f64>,
-    },
+    Ring(AntipodalSpec),
     /// UAVs evenly on a sphere, each flying to its antipode.
-    Sphere {
-        /// UAVs.
-        uavs: usize,
-        /// Sphere radius, m.
-        radius_m: f64,
-        /// UAV speed, m/s.
-        speed_mps: f64,
-        /// Seed of the jitter.
-        seed: u64,
-        /// Centre, m (default the origin).
-        #[serde(default)]
-        centre_m: Option<(f64, f64, f64)>,
-        /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
-        #[serde(default)]
-        jitter: Option<f64>,
-        /// UAV radius, m (default 5).
-        #[serde(default)]
-        uav_radius_m: Option<f64>,
-    },
+    Sphere(AntipodalSpec),
     /// A block of UAVs on a grid (across-track × along-track × vertical),
     /// all flying along `heading_deg` for `distance_m`.
     Grid {
@@ -301,6 +265,29 @@ pub enum GeneratorSpec {
     },
 }
 
+/// The fields of the `Ring` and `Sphere` generators.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AntipodalSpec {
+    /// UAVs.
+    pub uavs: usize,
+    /// Radius of the ring or sphere, m.
+    pub radius_m: f64,
+    /// UAV speed, m/s.
+    pub speed_mps: f64,
+    /// Seed of the jitter.
+    pub seed: u64,
+    /// Centre, m (default the origin).
+    #[serde(default)]
+    pub centre_m: Option<(f64, f64, f64)>,
+    /// Random displacement, fraction of the spacing in [0, 0.25] (default 0).
+    #[serde(default)]
+    pub jitter: Option<f64>,
+    /// UAV radius, m (default 5).
+    #[serde(default)]
+    pub uav_radius_m: Option<f64>,
+}
+
 impl GeneratorSpec {
     /// Bodies it makes (an upper bound for `Obstacles`).
     fn bodies(&self) -> usize {
@@ -308,7 +295,7 @@ impl GeneratorSpec {
             GeneratorSpec::CrossingFlows {
                 uavs, obstacles, ..
             } => uavs.saturating_add(*obstacles),
-            GeneratorSpec::Ring { uavs, .. } | GeneratorSpec::Sphere { uavs, .. } => *uavs,
+            GeneratorSpec::Ring(a) | GeneratorSpec::Sphere(a) => a.uavs,
             GeneratorSpec::Grid { counts, .. } => {
                 counts.0.saturating_mul(counts.1).saturating_mul(counts.2)
             }
@@ -419,8 +406,11 @@ pub fn parse_bytes(path: &str, bytes: &[u8]) -> Result<Scene, SceneError> {
 /// Parses and validates scene text; `path` names it in errors.
 pub fn parse(path: &str, text: &str) -> Result<Scene, SceneError> {
     // `implicit_some`: optional fields are written as plain values
-    let options =
-        ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+    // and `Ring(uavs: …)` for a variant wrapping a struct
+    let options = ron::Options::default().with_default_extension(
+        ron::extensions::Extensions::IMPLICIT_SOME
+            | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
+    );
     let file: SceneFile = options.from_str(text).map_err(|e| SceneError::Parse {
         path: path.to_string(),
         line: e.span.start.line,
@@ -692,26 +682,18 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 ..CrossingFlows::default()
             }
             .generate(),
-            GeneratorSpec::Ring {
-                uavs: n,
-                radius_m,
-                speed_mps,
-                seed,
-                centre_m,
-                jitter,
-                uav_radius_m,
-            }
-            | GeneratorSpec::Sphere {
-                uavs: n,
-                radius_m,
-                speed_mps,
-                seed,
-                centre_m,
-                jitter,
-                uav_radius_m,
-            } => {
+            GeneratorSpec::Ring(a) | GeneratorSpec::Sphere(a) => {
+                let AntipodalSpec {
+                    uavs: n,
+                    radius_m,
+                    speed_mps,
+                    seed,
+                    centre_m,
+                    jitter,
+                    uav_radius_m,
+                } = a;
                 let g = Antipodal {
-                    layout: if matches!(spec, GeneratorSpec::Ring { .. }) {
+                    layout: if matches!(spec, GeneratorSpec::Ring(_)) {
                         Layout::Ring
                     } else {
                         Layout::Sphere

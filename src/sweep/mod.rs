@@ -31,9 +31,9 @@ pub enum SweepGain {
     /// `N = N_min + f (N_max − N_min)` at the manoeuvre's start, f uniform
     /// in the range: [0, 1] stays inside the bounds, below 0 or above 1
     /// leaves them (N never below the law's 2).
-    Fraction((f64, f64)),
+    Fraction(f64, f64),
     /// A fixed N, uniform in the range (each > 2).
-    Fixed((f64, f64)),
+    Fixed(f64, f64),
 }
 
 /// The ranges a sweep draws from (uniformly), as written in a scene's
@@ -64,7 +64,7 @@ pub struct SweepSpec {
     /// the cone's half-angle (default 0–0.9: always on a collision course).
     #[serde(default)]
     pub aim_offset: Option<(f64, f64)>,
-    /// The gain (default `Fraction((0, 1))`: inside the bounds).
+    /// The gain (default `Fraction(0, 1)`: inside the bounds).
     #[serde(default)]
     pub gain: Option<SweepGain>,
     /// UAV radius, m (default 0).
@@ -156,12 +156,13 @@ impl SweepSpec {
             0.0,
             10.0,
         )?;
-        let gain = self.gain.unwrap_or(SweepGain::Fraction((0.0, 1.0)));
+        let gain = self.gain.unwrap_or(SweepGain::Fraction(0.0, 1.0));
         match gain {
-            SweepGain::Fraction(r) => {
-                range("gain", r, -1e3, 1e3)?;
+            SweepGain::Fraction(lo, hi) => {
+                range("gain", (lo, hi), -1e3, 1e3)?;
             }
-            SweepGain::Fixed(r) => {
+            SweepGain::Fixed(lo, hi) => {
+                let r = (lo, hi);
                 range("gain", r, crate::guidance::GAIN_LOWER_BOUND, 1e6)?;
                 if r.0 <= crate::guidance::GAIN_LOWER_BOUND {
                     return Err(("gain", format!("fixed N must be > 2, got {r:?}")));
@@ -226,8 +227,10 @@ impl Sweep {
         let aim_offset = u(self.aim_offset);
         let around = u((-std::f64::consts::PI, std::f64::consts::PI));
         let gain = match self.gain {
-            SweepGain::Fraction(r) => GainPolicy::FromBounds { fraction: u(r) },
-            SweepGain::Fixed(r) => GainPolicy::Fixed(u(r)),
+            SweepGain::Fraction(lo, hi) => GainPolicy::FromBounds {
+                fraction: u((lo, hi)),
+            },
+            SweepGain::Fixed(lo, hi) => GainPolicy::Fixed(u((lo, hi))),
         };
         let v = flight.velocity();
         let mut w = if still {
