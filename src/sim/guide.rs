@@ -214,20 +214,16 @@ pub fn guide_one(
         // the inflated sphere does not exist here). Without this the
         // guidance dropped its threat on entering the margin and flew
         // straight into R_p (found by the late-sensing sweep).
-        let d2 = (n.position - motion.position).length_squared();
+        let los = n.position - motion.position;
+        let d2 = los.length_squared();
         if d2 <= rp * rp && d2 > rp_true * rp_true {
             rp = rp_true;
         }
         // Cheap exact filter first: only bodies that are predicted threats
         // (or the current one) need the full decomposition.
         if g.threat != Some(n.entity)
-            && !collision_predicted(
-                &to_na(n.position - motion.position),
-                &to_na(v_uav - n.velocity),
-                rp,
-                cfg.horizon,
-            )
-            && (n.position - motion.position).length_squared() > rp * rp
+            && d2 > rp * rp
+            && !collision_predicted(&to_na(los), &to_na(v_uav - n.velocity), rp, cfg.horizon)
         {
             continue;
         }
