@@ -659,6 +659,8 @@ pub fn merge(shards: Vec<Vec<RunRecord>>) -> Result<Vec<RunRecord>, String> {
     for r in all {
         match out.last() {
             Some(last) if last.index == r.index => {
+                // compared through their text: NaN fields (no manoeuvre)
+                // are equal there, not under `PartialEq`
                 if format!("{last:?}") != format!("{r:?}") {
                     return Err(format!(
                         "run {} differs between shards (different sweeps?)",
