@@ -88,18 +88,35 @@ pub fn fly(uav: &Uav, flight: &mut Flight, g: &mut Guidance, v: glam::DVec3) {
 
 /// The ORCA system: after the plugin's Guide set, before Actuate.
 pub fn orca_uavs(
+    physics: Res<Physics>,
     cfg: Res<SimConfig>,
-    mut q: Query<(&Uav, &mut Flight, &Motion, &Neighbors, &mut Guidance)>,
+    mut q: Query<(
+        Entity,
+        &Uav,
+        &mut Flight,
+        &Motion,
+        &Neighbors,
+        &mut Guidance,
+    )>,
 ) {
     let cfg = &*cfg;
-    q.par_iter_mut()
-        .for_each_init(Vec::new, |scratch, (uav, mut flight, motion, n, mut g)| {
+    let physics = &*physics;
+    q.par_iter_mut().for_each_init(
+        || (Vec::new(), Vec::new()),
+        |(sensed, scratch), (me, uav, mut flight, motion, n, mut g)| {
             if g.mode == Mode::Arrived {
                 return;
             }
-            let v = orca_velocity(uav, &flight, motion, &n.0, cfg, scratch);
+            // the same bodies the PN guidance reads, the same way
+            sensed.clear();
+            sensed.extend(
+                n.sensed(physics, me, motion.position, cfg.sensing_range)
+                    .copied(),
+            );
+            let v = orca_velocity(uav, &flight, motion, sensed, cfg, scratch);
             fly(uav, &mut flight, &mut g, v);
-        });
+        },
+    );
 }
 
 /// Switches a world's UAVs from PN to ORCA and adds the ORCA system.

@@ -23,20 +23,17 @@ struct Monitor {
 fn monitor(
     clock: Res<SimClock>,
     mut mon: ResMut<Monitor>,
-    uavs: Query<(&Motion, &Uav, &Guidance, &Neighbors)>,
-    bodies: Query<&Motion>,
+    physics: Res<Physics>,
+    cfg: Res<SimConfig>,
+    uavs: Query<(Entity, &Motion, &Uav, &Guidance, &Neighbors)>,
 ) {
-    for (m, u, g, neighbors) in &uavs {
+    for (me, m, u, g, neighbors) in &uavs {
         if g.mode == Mode::Arrived {
             continue;
         }
-        for n in &neighbors.0 {
-            // `Neighbors` is the snapshot sensed at the start of the step:
-            // use the neighbour's position after it
-            let Ok(other) = bodies.get(n.entity) else {
-                continue;
-            };
-            let gap = (other.position - m.position).length() - n.radius - u.radius;
+        // after `Writeback`, the sensing table holds the new state
+        for n in neighbors.sensed(&physics, me, m.position, cfg.sensing_range) {
+            let gap = (n.position - m.position).length() - n.radius - u.radius;
             if gap < mon.min_gap {
                 mon.min_gap = gap;
                 mon.min_gap_at = clock.time;
@@ -46,7 +43,7 @@ fn monitor(
     let steps_per_report = (10.0 / 0.05) as u64;
     if clock.step.is_multiple_of(steps_per_report) {
         let (mut avoiding, mut arrived, mut saturated) = (0, 0, 0);
-        for (_, _, g, _) in &uavs {
+        for (_, _, _, g, _) in &uavs {
             avoiding += usize::from(g.mode == Mode::Avoiding);
             arrived += usize::from(g.mode == Mode::Arrived);
             saturated += usize::from(g.saturated);

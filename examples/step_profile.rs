@@ -1,6 +1,7 @@
 //! Where the time of one fixed step goes: runs a seeded scene on one thread
 //! and prints the median time of each system set (Sync, Sense, Guide,
-//! Actuate, Step, Writeback, Record) per step and per UAV-step.
+//! Actuate, Step, Writeback, Record) per step and per UAV-step: the median
+//! over windows of `sense_every` consecutive steps of each window's mean.
 //!
 //! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--warmup K]`
 //!
@@ -90,18 +91,44 @@ fn main() {
             per_set[k].push((w[1] - w[0]).as_secs_f64());
         }
     }
+    // the BVH is queried once every `sense_every` steps: the median, over
+    // windows of that many consecutive steps, of each window's mean (robust
+    // to the shared machine's noise, and it counts the query steps)
+    let window = common::bench_config().sense_every.max(1) as usize;
     let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
+        let mut means: Vec<f64> = v
+            .chunks_exact(window)
+            .map(|c| c.iter().sum::<f64>() / window as f64)
+            .collect();
+        means.sort_by(f64::total_cmp);
+        means[means.len() / 2]
     };
     let t = median(&mut total);
     println!(
-        "{kind}, {n} UAVs, {}{}, verifier {}: median step {:.3} ms = {:.3} µs per UAV-step",
+        "{kind}, {n} UAVs, {}{}, verifier {}: median step (mean of {window}) {:.3} ms = {:.3} µs per UAV-step",
         if orca { "ORCA" } else { "PN" },
         if all_pairs { ", all-pairs sensing" } else { "" },
         if verify { "on" } else { "off" },
         t * 1e3,
         t * 1e6 / n as f64
+    );
+    let (mut uavs, mut cands, mut sensed) = (0usize, 0usize, 0usize);
+    {
+        let cfg = world.resource::<SimConfig>().clone();
+        let mut q = world.query::<(Entity, &Motion, &Neighbors)>();
+        let physics = world.resource::<Physics>();
+        for (me, m, nb) in q.iter(&world) {
+            uavs += 1;
+            cands += nb.candidates();
+            sensed += nb
+                .sensed(physics, me, m.position, cfg.sensing_range)
+                .count();
+        }
+    }
+    println!(
+        "  per UAV at the end: {:.1} candidates, {:.1} within the sensing range",
+        cands as f64 / uavs.max(1) as f64,
+        sensed as f64 / uavs.max(1) as f64
     );
     for (s, v) in sets.iter().zip(per_set.iter_mut()) {
         let m = median(v);

@@ -235,7 +235,7 @@ pub struct Guidance {
     pub(crate) events: Vec<super::SimEventKind>,
 }
 
-/// One body a UAV sensed this step (read from rapier's broad-phase BVH).
+/// One body as sensing sees it (found through rapier's broad-phase BVH).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Neighbor {
     /// Its entity.
@@ -250,22 +250,50 @@ pub struct Neighbor {
     pub is_uav: bool,
 }
 
-/// The bodies a UAV sensed this step (centre within
-/// [`super::SimConfig::sensing_range`], positions and velocities of this
-/// step), filled by the sense system. The second field is the plugin's
-/// candidate list (see [`super::SimConfig::sense_every`]).
+/// A UAV's neighbour candidates, kept by the sense system: the BVH leaves
+/// found by the last BVH query, with an enlarged reach, reused for
+/// [`super::SimConfig::sense_every`] steps. [`Neighbors::sensed`] reads the
+/// bodies within the sensing range from them, in place.
 #[derive(Component, Debug, Clone, PartialEq, Default)]
-pub struct Neighbors(pub Vec<Neighbor>, pub(crate) Candidates);
-
-/// A UAV's candidate list: the BVH leaves found by the last BVH query, with
-/// an enlarged range, reused for [`super::SimConfig::sense_every`] steps.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub(crate) struct Candidates {
+pub struct Neighbors {
     pub(crate) leaves: Vec<u32>,
     /// Steps since the query.
     pub(crate) age: u32,
     /// [`super::Physics`]'s insertion count at the query.
     pub(crate) generation: u64,
+    /// Every body is a candidate ([`super::Sensing::AllPairs`]).
+    pub(crate) all_pairs: bool,
+}
+
+impl Neighbors {
+    /// The bodies other than `me` whose centre lies within `range` of
+    /// `position`, among the candidates, in a stable order (BVH leaves in
+    /// query order; the whole table for [`super::Sensing::AllPairs`]). They
+    /// are read from the sensing table as it is now: between `Sense` and
+    /// `Writeback` the state at the start of the step, after `Writeback`
+    /// the new one. With `range` up to [`super::SimConfig::sensing_range`]
+    /// nothing within it is missed (see [`super::SimConfig::sense_every`]).
+    pub fn sensed<'a>(
+        &'a self,
+        physics: &'a super::Physics,
+        me: Entity,
+        position: DVec3,
+        range: f64,
+    ) -> impl Iterator<Item = &'a Neighbor> + 'a {
+        let r2 = range * range;
+        let all = self.all_pairs.then(|| physics.table.iter().flatten());
+        let some =
+            (!self.all_pairs).then(|| self.leaves.iter().filter_map(|&leaf| physics.sensed(leaf)));
+        all.into_iter()
+            .flatten()
+            .chain(some.into_iter().flatten())
+            .filter(move |n| n.entity != me && (n.position - position).length_squared() <= r2)
+    }
+
+    /// Number of candidates (bodies that may be within the sensing range).
+    pub fn candidates(&self) -> usize {
+        self.leaves.len()
+    }
 }
 
 /// The rapier handles of a body (added by the plugin).

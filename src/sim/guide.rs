@@ -58,12 +58,12 @@ use crate::guidance::{
     plane_decomposition, resume_command,
 };
 
-/// Fills each UAV's [`Neighbors`] from rapier's broad-phase BVH: the
-/// bodies whose centre lies within [`SimConfig::sensing_range`] of the UAV,
-/// itself excluded. Every [`SimConfig::sense_every`] steps the BVH is
-/// descended through the nodes whose boxes come within the enlarged reach
-/// (see there); each step keeps those candidates now within range. Runs in
-/// parallel over UAVs.
+/// Keeps each UAV's [`Neighbors`] candidates: every
+/// [`SimConfig::sense_every`] steps (and whenever bodies were inserted) the
+/// BVH is descended through the nodes whose boxes come within the enlarged
+/// reach (see there), and the bodies within that reach are kept; the
+/// guidance then reads those within [`SimConfig::sensing_range`] in place
+/// ([`Neighbors::sensed`]). Runs in parallel over UAVs.
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
@@ -78,24 +78,14 @@ pub fn sense_neighbors(
     } else {
         range
     };
-    q.par_iter_mut().for_each(|(me, motion, g, mut neighbors)| {
-        let Neighbors(sensed, cand) = &mut *neighbors;
-        sensed.clear();
-        if g.mode == Mode::Arrived {
+    let all_pairs = cfg.sensing == super::Sensing::AllPairs;
+    q.par_iter_mut().for_each(|(me, motion, g, mut cand)| {
+        cand.all_pairs = all_pairs;
+        if g.mode == Mode::Arrived || all_pairs {
+            cand.leaves.clear();
             return;
         }
         let p = motion.position;
-        if cfg.sensing == super::Sensing::AllPairs {
-            let r2 = range * range;
-            sensed.extend(
-                physics
-                    .table
-                    .iter()
-                    .flatten()
-                    .filter(|n| n.entity != me && (n.position - p).length_squared() <= r2),
-            );
-            return;
-        }
         if cand.age == 0 || cand.generation != physics.generation {
             // nodes whose box comes within `reach` of the UAV (a sphere
             // test, which prunes the cube's corners)
@@ -105,6 +95,7 @@ pub fn sense_neighbors(
                 let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
                 d.length_squared() <= r2
             };
+            let cand = &mut *cand;
             cand.leaves.clear();
             cand.leaves.extend(bvh.leaves(near).filter(|&leaf| {
                 physics
@@ -115,30 +106,35 @@ pub fn sense_neighbors(
             cand.age = 0;
         }
         cand.age = (cand.age + 1) % every;
-        let r2 = range * range;
-        for &leaf in &cand.leaves {
-            if let Some(n) = physics.sensed(leaf)
-                && n.entity != me
-                && (n.position - p).length_squared() <= r2
-            {
-                sensed.push(*n);
-            }
-        }
     });
 }
 
-/// Runs [`guide_one`] for every UAV, in parallel. Each UAV reads only its own
-/// components and the step's snapshot in [`Neighbors`], and writes only its
-/// own [`Guidance`], so the result is the same whatever the thread count.
+/// Runs [`guide_one`] for every UAV, in parallel, on the bodies it senses
+/// ([`Neighbors::sensed`], copied into a per-thread buffer that stays in
+/// cache). Each UAV reads only its own components and the sensing table
+/// (not written before `Writeback`), and writes only its own [`Guidance`],
+/// so the result is the same whatever the thread count.
 pub fn guide_uavs(
+    physics: Res<Physics>,
     cfg: Res<SimConfig>,
     mut q: Query<(Entity, &Uav, &Flight, &Motion, &Neighbors, &mut Guidance)>,
 ) {
     let cfg = &*cfg;
-    q.par_iter_mut()
-        .for_each(|(me, uav, flight, motion, neighbors, mut g)| {
-            guide_one(me, uav, flight, motion, &neighbors.0, &mut g, cfg);
-        });
+    let physics = &*physics;
+    q.par_iter_mut().for_each_init(
+        Vec::new,
+        |sensed: &mut Vec<Neighbor>, (me, uav, flight, motion, neighbors, mut g)| {
+            sensed.clear();
+            if g.mode != Mode::Arrived {
+                sensed.extend(
+                    neighbors
+                        .sensed(physics, me, motion.position, cfg.sensing_range)
+                        .copied(),
+                );
+            }
+            guide_one(me, uav, flight, motion, sensed, &mut g, cfg);
+        },
+    );
 }
 
 fn obstacle_of(n: &Neighbor) -> ObstacleState {

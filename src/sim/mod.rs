@@ -30,29 +30,36 @@
 //! 1. `Sync`: rapier bodies for newly spawned UAVs and obstacles (a
 //!    kinematic, velocity-based body with a ball collider each), removal for
 //!    despawned ones and for UAVs that reached their goal.
-//! 2. `Sense`: each UAV's [`Neighbors`] — the bodies whose centre is within
-//!    [`SimConfig::sensing_range`] — from rapier's broad-phase BVH, queried
-//!    every [`SimConfig::sense_every`] steps with a speed-bounded reach and
-//!    filtered at the current positions in between. Never an all-pairs loop.
-//! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), threat selection,
-//!    the cone check and the PN command ([`guide`]).
+//! 2. `Sense`: each UAV's [`Neighbors`] candidates from rapier's broad-phase
+//!    BVH, queried every [`SimConfig::sense_every`] steps with a
+//!    speed-bounded reach. Never an all-pairs loop.
+//! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), the bodies within
+//!    [`SimConfig::sensing_range`] among its candidates (read in place,
+//!    [`Neighbors::sensed`]), threat selection, the cone check and the PN
+//!    command ([`guide`]).
 //! 4. `Actuate`: the commanded rates integrate each UAV's [`Flight`] over dt
-//!    (speed clamped to its limits), and its body's velocity is set to the
-//!    mean of the old and new velocity, so that rapier's position update is
-//!    the trapezoidal step of [`crate::guidance::integrate`]; obstacles get
-//!    their path's velocity.
-//! 5. `Step`: the rapier pipeline step (zero gravity, dt from [`SimConfig`]).
-//! 6. `Writeback`: positions from rapier into [`Motion`]; each UAV body's
-//!    velocity is reset to its actual current velocity, which is what the
-//!    others sense next step.
+//!    (speed clamped to its limits), and its body moves by the mean of the
+//!    old and new velocity times dt — the trapezoidal step of
+//!    [`crate::guidance::integrate`] — and gets the new velocity; obstacles
+//!    move with their path's velocity.
+//! 5. `Step`: rapier's collision pipeline (colliders follow their bodies,
+//!    broad-phase BVH update, narrow phase).
+//! 6. `Writeback`: positions and velocities from the rapier bodies into
+//!    [`Motion`] and the sensing table, which is what the others sense next
+//!    step.
 //! 7. `Record`: the independent verifier ([`crate::verify`], resource
 //!    [`Verification`]) observes every body's new centre, velocity and
 //!    radius; this step's events go into [`SimLog`]; the clock advances.
 //!
-//! UAVs are **velocity-based** kinematic bodies: rapier then integrates
-//! positions itself, knows every body's velocity (which sensing reads and
-//! the verifier will use), and no position has to be predicted outside the
-//! engine. A user's own systems can run before `Sense` (to change goals or
+//! UAVs and obstacles are **velocity-based kinematic** rapier bodies: rapier
+//! holds every body's position and velocity (users read them there or in
+//! [`Motion`]) and keeps the BVH that sensing and users' scene queries use.
+//! The plugin moves the bodies itself and runs only rapier's collision
+//! pipeline: kinematic bodies make no contacts, so `PhysicsPipeline::step`
+//! would run an empty constraint solve and recompute mass properties
+//! (profiled: 0.73 µs per body at 10 000 UAVs, against 0.25–0.3 µs for
+//! the move and the collision pipeline). A user's own systems can run
+//! before `Sense` (to change goals or
 //! spawn bodies) or after `Writeback` (to read the new state).
 
 mod components;
@@ -75,7 +82,7 @@ use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRA
 pub enum SimSystems {
     /// Create and remove rapier bodies.
     Sync,
-    /// Fill each UAV's [`Neighbors`] from the BVH.
+    /// Keep each UAV's [`Neighbors`] candidates from the BVH.
     Sense,
     /// Threat selection and PN guidance, in parallel.
     Guide,

@@ -41,14 +41,6 @@ impl Physics {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::ZERO;
         world.integration_parameters.dt = dt;
-        // Only kinematic bodies and no contacts: one solver iteration is
-        // all the (empty) constraint solve needs.
-        world.integration_parameters.num_solver_iterations = 1;
-        world
-            .integration_parameters
-            .num_internal_stabilization_iterations = 0;
-        // rapier caps body speeds at 400 m/s by default: no cap for aircraft
-        world.integration_parameters.normalized_max_linear_velocity = f64::MAX;
         Self {
             world,
             handles: HashMap::new(),
@@ -325,10 +317,19 @@ pub(crate) fn actuate_uavs(
         (flight.heading, flight.flight_path) =
             r.advance_angles(flight.heading, flight.flight_path, dt);
         let v1 = flight.velocity();
-        physics.world.bodies[h.body].set_linvel((v0 + v1) * 0.5, true);
+        // the trapezoidal step of the guidance core's integrator
+        let p1 = motion.position + (v0 + v1) * 0.5 * dt;
+        move_body(&mut physics.world.bodies[h.body], p1, v1);
         // the new velocity, for the writeback
         motion.velocity = v1;
     }
+}
+
+/// Moves a kinematic body to `position` and gives it `velocity` (what its
+/// users read from rapier); its colliders follow in [`step_physics`].
+fn move_body(body: &mut RigidBody, position: DVec3, velocity: DVec3) {
+    body.set_translation(position, false);
+    body.set_linvel(velocity, false);
 }
 
 /// Sets each obstacle's body velocity from its path.
@@ -339,7 +340,11 @@ pub(crate) fn actuate_obstacles(
 ) {
     for (mut o, motion, h) in &mut q {
         let v = obstacle_velocity(&mut o, motion.position, cfg.dt);
-        physics.world.bodies[h.body].set_linvel(v, true);
+        move_body(
+            &mut physics.world.bodies[h.body],
+            motion.position + v * cfg.dt,
+            v,
+        );
     }
 }
 
@@ -387,30 +392,28 @@ fn obstacle_velocity(o: &mut Obstacle, position: DVec3, dt: f64) -> DVec3 {
     }
 }
 
-/// The rapier step.
+/// The rapier step: its collision pipeline (colliders follow their moved
+/// bodies, broad-phase BVH update, narrow phase). The bodies are all
+/// kinematic and make no contacts, so rapier's dynamics solver would have
+/// nothing to solve: running `PhysicsPipeline::step` cost 0.73 µs per body
+/// at 10 000 UAVs (mass properties, solver bodies, an empty constraint
+/// solve, position integration), this 0.35–0.43 µs.
 pub(crate) fn step_physics(mut physics: ResMut<Physics>) {
-    physics.world.step();
+    physics.world.detect_collisions(&(), &());
 }
 
-/// Positions back from rapier into [`Motion`]; UAV bodies get their actual
-/// current velocity back (it is what the others sense).
+/// Positions and velocities back from the rapier bodies into [`Motion`],
+/// and into the sensing table.
 pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
-    mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Flight>)>,
+    mut q: Query<(&PhysicsHandle, &mut Motion)>,
 ) {
     let physics = &mut *physics;
     let mut max_speed = 0.0f64;
-    for (h, mut m, flight) in &mut q {
-        let body = &mut physics.world.bodies[h.body];
+    for (h, mut m) in &mut q {
+        let body = &physics.world.bodies[h.body];
         m.position = body.translation();
-        m.velocity = match flight {
-            // the flight's velocity, as the actuation computed it
-            Some(_) => {
-                body.set_linvel(m.velocity, false);
-                m.velocity
-            }
-            None => body.linvel(),
-        };
+        m.velocity = body.linvel();
         if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
             n.position = m.position;
             n.velocity = m.velocity;
