@@ -3,7 +3,7 @@
 //! Actuate, Step, Writeback, Record) per step and per UAV-step: the median
 //! over windows of `sense_every` consecutive steps of each window's mean.
 //!
-//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--warmup K]`
+//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--warmup K]`
 //!
 //! The scenes are the benchmarks' (`benches/common.rs`), warmed up for K
 //! steps (default 100).
@@ -47,6 +47,7 @@ fn main() {
     if all_pairs {
         cfg.sensing = Sensing::AllPairs;
     }
+    cfg.schedule_threats = !args.iter().any(|a| a == "--no-schedule");
     install(&mut world, &mut schedule, cfg).unwrap();
     world.resource_mut::<Verification>().enabled = verify;
     world.init_resource::<Marks>();
@@ -112,7 +113,8 @@ fn main() {
         t * 1e3,
         t * 1e6 / n as f64
     );
-    let (mut uavs, mut cands, mut sensed) = (0usize, 0usize, 0usize);
+    let (mut uavs, mut cands, mut sensed, mut skipped) = (0usize, 0usize, 0usize, 0usize);
+    let step = world.resource::<SimClock>().step;
     {
         let cfg = world.resource::<SimConfig>().clone();
         let mut q = world.query::<(Entity, &Motion, &Neighbors)>();
@@ -120,15 +122,19 @@ fn main() {
         for (me, m, nb) in q.iter(&world) {
             uavs += 1;
             cands += nb.candidates();
+            skipped += nb.certified_beyond(step);
             sensed += nb
                 .sensed(physics, me, m.position, cfg.sensing_range)
                 .count();
         }
     }
     println!(
-        "  per UAV at the end: {:.1} candidates, {:.1} within the sensing range",
+        "  per UAV at the end: {:.1} candidates ({:.1} certified threat-free for the next step), {:.1} within the sensing range; schedule resets {} in {} steps",
         cands as f64 / uavs.max(1) as f64,
-        sensed as f64 / uavs.max(1) as f64
+        skipped as f64 / uavs.max(1) as f64,
+        sensed as f64 / uavs.max(1) as f64,
+        world.resource::<Physics>().schedule_resets(),
+        warmup + steps
     );
     for (s, v) in sets.iter().zip(per_set.iter_mut()) {
         let m = median(v);

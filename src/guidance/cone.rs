@@ -309,6 +309,96 @@ pub fn collision_predicted(
     los.cross(rel_velocity).norm_squared() < expanded_radius * expanded_radius * v2
 }
 
+/// True when [`collision_predicted`] is certainly false for the whole next
+/// `tau` seconds, whatever the two bodies do within a bound on their
+/// relative acceleration: a certificate that lets a caller skip the test
+/// for that long (time-to-threat scheduling).
+///
+/// `los` (obstacle − UAV, m) and `rel_velocity` (UAV − obstacle, m/s) are
+/// the current state, `rel_accel` (m/s²) bounds |dv_rel/dt| over the window
+/// (for a fixed-step trapezoidal integration: each step changes v_rel by at
+/// most `rel_accel · dt`). With ρ = |LOS|, s = |v_rel|, A = `rel_accel`,
+/// over any t ≤ τ the state stays within
+/// `|LOS(t) − (LOS − v_rel t)| ≤ A t²/2` and `|v_rel(t) − v_rel| ≤ A t`,
+/// so that `E = A τ (ρ + 1.5 τ s + A τ²/2)` bounds the change of both
+/// `LOS × v_rel` and `LOS · v_rel` (b), and `D = ρ − τ s − A τ²/2` bounds
+/// |LOS(t)| from below. The certificate holds when D > R_p and one of:
+///
+/// * the straight-line miss stays at R_p or more: `|LOS × v| − E ≥ R_p (s + A τ)`;
+/// * the bodies keep separating: `b + E ≤ 0`;
+/// * the closest approach stays beyond the horizon: `b − τ s² − E > T_h (s + A τ)²`;
+/// * they are too far apart to close within the horizon: `D² ≥ R_p² + T_h² (s + A τ)²`
+///   (a threat has ρ² = miss² + (s t_ca)² < R_p² + s² T_h²).
+///
+/// Every bound is monotone in τ, so the certificate for τ covers every
+/// shorter time. R_p and the horizon are enlarged by 1e-6 (relative) for
+/// rounding. The unit tests integrate random bounded-acceleration motions
+/// and check no certified pair is ever predicted a threat;
+/// `tests/threat_schedule.rs` checks the plugin's scenes end the same with
+/// and without the schedule.
+pub fn collision_impossible_within(
+    los: &nalgebra::Vector3<f64>,
+    rel_velocity: &nalgebra::Vector3<f64>,
+    expanded_radius: f64,
+    horizon: f64,
+    rel_accel: f64,
+    tau: f64,
+) -> bool {
+    ThreatFreeWindow::new(los, rel_velocity, expanded_radius, horizon, rel_accel).holds(tau)
+}
+
+/// [`collision_impossible_within`] for one state and several windows: the
+/// norms are taken once, each window costs a few multiplications.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ThreatFreeWindow {
+    rp: f64,
+    horizon: f64,
+    accel: f64,
+    rho: f64,
+    speed: f64,
+    cross: f64,
+    dot: f64,
+}
+
+impl ThreatFreeWindow {
+    /// The state: LOS (m), relative velocity (m/s), R_p (m), horizon (s),
+    /// bound on the relative acceleration (m/s²).
+    pub fn new(
+        los: &nalgebra::Vector3<f64>,
+        rel_velocity: &nalgebra::Vector3<f64>,
+        expanded_radius: f64,
+        horizon: f64,
+        rel_accel: f64,
+    ) -> Self {
+        Self {
+            rp: expanded_radius * (1.0 + 1e-6) + 1e-9,
+            horizon: horizon * (1.0 + 1e-6),
+            accel: rel_accel,
+            rho: los.norm(),
+            speed: rel_velocity.norm(),
+            cross: los.cross(rel_velocity).norm(),
+            dot: los.dot(rel_velocity),
+        }
+    }
+
+    /// The certificate for the next `tau` seconds.
+    pub fn holds(&self, tau: f64) -> bool {
+        let (a, t, s, rp, h) = (self.accel, tau, self.speed, self.rp, self.horizon);
+        let d = self.rho - t * s - 0.5 * a * t * t;
+        // (NaN: no certificate)
+        if d.is_nan() || d <= rp {
+            return false;
+        }
+        let e = a * t * (self.rho + 1.5 * t * s + 0.5 * a * t * t);
+        let s_max = s + a * t;
+        let b = self.dot;
+        self.cross - e >= rp * s_max
+            || b + e <= 0.0
+            || b - t * s * s - e > h * s_max * s_max
+            || d * d >= rp * rp + h * h * s_max * s_max
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -435,5 +525,87 @@ mod tests {
         assert!(c.planar_predicts_collision);
         assert!(!c.in_cone_3d, "angle {} vs eps2 {}", c.los_angle, g.eps2);
         assert!(c.miss_distance > rp);
+    }
+
+    /// Random encounters under random accelerations bounded by A: a pair
+    /// certified for τ is never predicted a threat within τ (trapezoidal
+    /// steps, as the plugin integrates).
+    #[test]
+    fn certificate_is_never_wrong_under_bounded_acceleration() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (dt, horizon, rp, a) = (0.05, 6.0, 20.0, 60.0);
+        let (mut certified, mut checked) = (0, 0);
+        for _ in 0..20_000 {
+            let mut los = Vector3::new(rnd(), rnd(), rnd() * 0.3) * 700.0;
+            let mut v = Vector3::new(rnd(), rnd(), rnd() * 0.3) * 150.0;
+            let steps = 1 + (rnd().abs() * 16.0) as usize;
+            if !collision_impossible_within(&los, &v, rp, horizon, a, steps as f64 * dt) {
+                continue;
+            }
+            certified += 1;
+            // a random acceleration (kept for a few steps), at the bound
+            let mut acc = Vector3::new(rnd(), rnd(), rnd()).normalize() * a;
+            for k in 0..steps {
+                if k % 3 == 0 {
+                    acc = Vector3::new(rnd(), rnd(), rnd()).normalize() * a;
+                }
+                let v1 = v + acc * dt;
+                los -= (v + v1) * 0.5 * dt;
+                v = v1;
+                checked += 1;
+                assert!(
+                    !collision_predicted(&los, &v, rp, horizon),
+                    "certified pair predicted after {} steps",
+                    k + 1
+                );
+            }
+        }
+        // the test must exercise the certificate
+        assert!(
+            certified > 2_000 && checked > 10_000,
+            "{certified} {checked}"
+        );
+    }
+
+    /// Some certificates exist for the typical cases: far crossing traffic,
+    /// a parallel neighbour, a receding one.
+    #[test]
+    fn certificate_covers_common_cases() {
+        let z = Vector3::zeros();
+        let cert = |los: Vector3<f64>, v: Vector3<f64>, tau: f64| {
+            collision_impossible_within(&los, &v, 20.0, 6.0, 60.0, tau)
+        };
+        // crossing 400 m abeam at 141 m/s, missing by far
+        assert!(cert(
+            Vector3::new(300.0, 300.0, 0.0),
+            Vector3::new(141.0, -20.0, 0.0),
+            0.25
+        ));
+        // same flow, 150 m ahead, 2 m/s relative
+        assert!(cert(
+            Vector3::new(150.0, 0.0, 0.0),
+            Vector3::new(2.0, 0.0, 0.0),
+            0.2
+        ));
+        // receding
+        assert!(cert(
+            Vector3::new(200.0, 0.0, 0.0),
+            Vector3::new(-100.0, 0.0, 0.0),
+            0.5
+        ));
+        // head-on at 200 m: never certified
+        assert!(!cert(
+            Vector3::new(200.0, 0.0, 0.0),
+            Vector3::new(100.0, 0.0, 0.0),
+            0.05
+        ));
+        // inside R_p: never
+        assert!(!cert(Vector3::new(10.0, 0.0, 0.0), z, 0.05));
     }
 }

@@ -263,6 +263,11 @@ pub struct Neighbors {
     pub(crate) generation: u64,
     /// Every body is a candidate ([`super::Sensing::AllPairs`]).
     pub(crate) all_pairs: bool,
+    /// Per candidate: the step at which the guidance reads it next (the
+    /// time-to-threat schedule of [`super::guide::guide_uavs`]).
+    pub(crate) due: Vec<u64>,
+    /// [`super::Physics`]'s acceleration epoch the schedule belongs to.
+    pub(crate) epoch: u64,
 }
 
 impl Neighbors {
@@ -293,6 +298,12 @@ impl Neighbors {
     /// Number of candidates (bodies that may be within the sensing range).
     pub fn candidates(&self) -> usize {
         self.leaves.len()
+    }
+
+    /// Number of candidates the time-to-threat schedule will not read at
+    /// `step` (certified threat-free until a later step).
+    pub fn certified_beyond(&self, step: u64) -> usize {
+        self.due.iter().filter(|&&d| d > step).count()
     }
 }
 

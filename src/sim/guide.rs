@@ -51,6 +51,7 @@ use rapier3d_f64::prelude::*;
 use super::components::{Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
+use crate::guidance::cone::ThreatFreeWindow;
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
     OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
@@ -79,62 +80,256 @@ pub fn sense_neighbors(
         range
     };
     let all_pairs = cfg.sensing == super::Sensing::AllPairs;
-    q.par_iter_mut().for_each(|(me, motion, g, mut cand)| {
-        cand.all_pairs = all_pairs;
-        if g.mode == Mode::Arrived || all_pairs {
-            cand.leaves.clear();
-            return;
-        }
-        let p = motion.position;
-        if cand.age == 0 || cand.generation != physics.generation {
-            // nodes whose box comes within `reach` of the UAV (a sphere
-            // test, which prunes the cube's corners)
-            let r2 = reach * reach;
-            let near = |node: &BvhNode| {
-                let b = node.aabb();
-                let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
-                d.length_squared() <= r2
-            };
-            let cand = &mut *cand;
-            cand.leaves.clear();
-            cand.leaves.extend(bvh.leaves(near).filter(|&leaf| {
-                physics
-                    .sensed(leaf)
-                    .is_some_and(|n| n.entity != me && (n.position - p).length_squared() <= r2)
-            }));
-            cand.generation = physics.generation;
-            cand.age = 0;
-        }
-        cand.age = (cand.age + 1) % every;
-    });
+    q.par_iter_mut().for_each_init(
+        <(Vec<u64>, Vec<u32>)>::default,
+        |(old, old_leaves), (me, motion, g, mut cand)| {
+            cand.all_pairs = all_pairs;
+            if g.mode == Mode::Arrived || all_pairs {
+                cand.leaves.clear();
+                cand.due.clear();
+                return;
+            }
+            let p = motion.position;
+            if cand.age == 0 || cand.generation != physics.generation {
+                // nodes whose box comes within `reach` of the UAV (a sphere
+                // test, which prunes the cube's corners)
+                let r2 = reach * reach;
+                let near = |node: &BvhNode| {
+                    let b = node.aabb();
+                    let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
+                    d.length_squared() <= r2
+                };
+                let cand = &mut *cand;
+                // the schedule of the bodies still candidates carries over,
+                // unless bodies were inserted (a slot may hold a new body)
+                // (`old`: a per-thread map from slot to step, all zero between
+                // uses)
+                let keep = cand.generation == physics.generation;
+                if keep {
+                    if old.len() < physics.table.len() {
+                        old.resize(physics.table.len(), 0);
+                    }
+                    for (&leaf, &due) in cand.leaves.iter().zip(cand.due.iter()) {
+                        old[leaf as usize] = due;
+                    }
+                }
+                old_leaves.clear();
+                old_leaves.extend_from_slice(&cand.leaves);
+                cand.leaves.clear();
+                cand.leaves.extend(bvh.leaves(near).filter(|&leaf| {
+                    physics
+                        .sensed(leaf)
+                        .is_some_and(|n| n.entity != me && (n.position - p).length_squared() <= r2)
+                }));
+                cand.due.clear();
+                if keep {
+                    cand.due
+                        .extend(cand.leaves.iter().map(|&leaf| old[leaf as usize]));
+                    for &leaf in old_leaves.iter() {
+                        old[leaf as usize] = 0;
+                    }
+                } else {
+                    cand.due.resize(cand.leaves.len(), 0);
+                }
+                cand.generation = physics.generation;
+                cand.age = 0;
+            }
+            cand.age = (cand.age + 1) % every;
+        },
+    );
 }
 
-/// Runs [`guide_one`] for every UAV, in parallel, on the bodies it senses
-/// ([`Neighbors::sensed`], copied into a per-thread buffer that stays in
-/// cache). Each UAV reads only its own components and the sensing table
-/// (not written before `Writeback`), and writes only its own [`Guidance`],
-/// so the result is the same whatever the thread count.
+/// Runs the guidance of every UAV, in parallel, on the bodies it senses
+/// ([`Neighbors::sensed`], read in place into a per-thread buffer that
+/// stays in cache). Each UAV reads only its own components and the sensing
+/// table (not written before `Writeback`), and writes only its own
+/// [`Guidance`] and [`Neighbors`], so the result is the same whatever the
+/// thread count.
+///
+/// **Time-to-threat schedule.** A neighbour the cheap cone test clears gets
+/// a certificate ([`crate::guidance::cone::collision_impossible_within`]) for the longest of 1, 2,
+/// 4, 8 or 16 steps in which no motion within the acceleration bound
+/// (twice [`Physics`]'s largest UAV overload) can make it a predicted
+/// threat, and it is not read again until then. `Writeback` checks every
+/// body's velocity change against that bound; one that exceeds it (an
+/// obstacle turning at a waypoint, a speed change beyond the overload)
+/// voids every certificate, as do a changed [`SimConfig`] and a UAV whose
+/// [`Flight`] was changed from outside. The current threat is evaluated
+/// every step. So the guidance sees exactly the threats it would see
+/// testing every neighbour every step (`tests/threat_schedule.rs` checks
+/// bit-identical states); the bodies it did not read are read when a
+/// manoeuvre picks its side or a turn back to the goal is checked.
+#[allow(clippy::type_complexity)]
 pub fn guide_uavs(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
-    mut q: Query<(Entity, &Uav, &Flight, &Motion, &Neighbors, &mut Guidance)>,
+    clock: Res<super::SimClock>,
+    mut q: Query<(
+        Entity,
+        &Uav,
+        &Flight,
+        &Motion,
+        &mut Neighbors,
+        &mut Guidance,
+    )>,
 ) {
+    let cfg_changed = cfg.is_changed();
     let cfg = &*cfg;
     let physics = &*physics;
+    let step = clock.step;
+    let epoch = physics.accel_epoch;
+    let rel_accel = 2.0 * physics.accel_bound;
+    let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
     q.par_iter_mut().for_each_init(
-        Vec::new,
-        |sensed: &mut Vec<Neighbor>, (me, uav, flight, motion, neighbors, mut g)| {
-            sensed.clear();
-            if g.mode != Mode::Arrived {
-                sensed.extend(
-                    neighbors
-                        .sensed(physics, me, motion.position, cfg.sensing_range)
+        Scratch::default,
+        |sc: &mut Scratch, (me, uav, flight, motion, mut nb, mut g)| {
+            let Scratch {
+                eval,
+                slots,
+                skips,
+                all,
+            } = sc;
+            eval.clear();
+            if g.mode == Mode::Arrived || !uav.avoids {
+                guide_one(me, uav, flight, motion, eval, &mut g, cfg);
+                return;
+            }
+            if !schedule {
+                eval.extend(
+                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
                         .copied(),
                 );
+                guide_one(me, uav, flight, motion, eval, &mut g, cfg);
+                return;
             }
-            guide_one(me, uav, flight, motion, sensed, &mut g, cfg);
+            let nb = &mut *nb;
+            // certificates are void after a jolt, a new configuration, or a
+            // flight state changed from outside the plugin
+            let own_jolt =
+                (flight.velocity() - motion.velocity).length() > physics.accel_bound * cfg.dt;
+            if nb.epoch != epoch || cfg_changed || own_jolt {
+                nb.due.fill(0);
+                nb.epoch = epoch;
+            }
+            slots.clear();
+            let r2 = cfg.sensing_range * cfg.sensing_range;
+            for (k, &leaf) in nb.leaves.iter().enumerate() {
+                if nb.due[k] > step {
+                    continue;
+                }
+                if let Some(n) = physics.sensed(leaf)
+                    && n.entity != me
+                    && (n.position - motion.position).length_squared() <= r2
+                {
+                    eval.push(*n);
+                    slots.push(k);
+                }
+            }
+            skips.clear();
+            skips.resize(eval.len(), 0);
+            let mut sensed = AllSensed::Lazy {
+                neighbors: nb,
+                physics,
+                me,
+                position: motion.position,
+                range: cfg.sensing_range,
+                buf: all,
+                filled: false,
+            };
+            guide_core(
+                me,
+                uav,
+                flight,
+                motion,
+                eval,
+                &mut sensed,
+                &mut g,
+                cfg,
+                Some((skips, rel_accel)),
+            );
+            for (&k, &skip) in slots.iter().zip(skips.iter()) {
+                nb.due[k] = step + 1 + u64::from(skip);
+            }
         },
     );
+}
+
+/// Per-thread buffers of [`guide_uavs`].
+#[derive(Default)]
+struct Scratch {
+    /// The neighbours evaluated this step.
+    eval: Vec<Neighbor>,
+    /// Their index among the candidates.
+    slots: Vec<usize>,
+    /// The steps each one is certified threat-free for.
+    skips: Vec<u32>,
+    /// Every sensed body, filled when needed.
+    all: Vec<Neighbor>,
+}
+
+/// Every body a UAV senses: a slice, or read from the sensing table on
+/// first use.
+enum AllSensed<'a> {
+    Slice(&'a [Neighbor]),
+    Lazy {
+        neighbors: &'a Neighbors,
+        physics: &'a Physics,
+        me: Entity,
+        position: DVec3,
+        range: f64,
+        buf: &'a mut Vec<Neighbor>,
+        filled: bool,
+    },
+}
+
+impl AllSensed<'_> {
+    fn get(&mut self) -> &[Neighbor] {
+        match self {
+            AllSensed::Slice(s) => s,
+            AllSensed::Lazy {
+                neighbors,
+                physics,
+                me,
+                position,
+                range,
+                buf,
+                filled,
+            } => {
+                if !*filled {
+                    buf.clear();
+                    buf.extend(neighbors.sensed(physics, *me, *position, *range).copied());
+                    *filled = true;
+                }
+                buf
+            }
+        }
+    }
+}
+
+/// The number of whole steps (0, 1, 2, 4, 8 or 16) for which the pair is
+/// certainly no predicted threat ([`ThreatFreeWindow`]): 16 at once for
+/// most (far) bodies, else a binary search.
+fn certified_steps(
+    los: &Vector3<f64>,
+    rel_velocity: &Vector3<f64>,
+    rp: f64,
+    horizon: f64,
+    rel_accel: f64,
+    dt: f64,
+) -> u32 {
+    let w = ThreatFreeWindow::new(los, rel_velocity, rp, horizon, rel_accel);
+    let holds = |k: u32| w.holds(f64::from(k) * dt);
+    if holds(16) {
+        16
+    } else if holds(4) {
+        if holds(8) { 8 } else { 4 }
+    } else if holds(2) {
+        2
+    } else if holds(1) {
+        1
+    } else {
+        0
+    }
 }
 
 fn obstacle_of(n: &Neighbor) -> ObstacleState {
@@ -161,6 +356,35 @@ pub fn guide_one(
     neighbors: &[Neighbor],
     g: &mut Guidance,
     cfg: &SimConfig,
+) {
+    guide_core(
+        me,
+        uav,
+        flight,
+        motion,
+        neighbors,
+        &mut AllSensed::Slice(neighbors),
+        g,
+        cfg,
+        None,
+    );
+}
+
+/// [`guide_one`] evaluating the threats among `neighbors` (all sensed
+/// bodies but those certified threat-free), with every sensed body in
+/// `all`; with `schedule`, each neighbour the cone test clears gets its
+/// certified steps there (relative acceleration bound, m/s²).
+#[allow(clippy::too_many_arguments)]
+fn guide_core(
+    me: Entity,
+    uav: &Uav,
+    flight: &Flight,
+    motion: &Motion,
+    neighbors: &[Neighbor],
+    all: &mut AllSensed<'_>,
+    g: &mut Guidance,
+    cfg: &SimConfig,
+    mut schedule: Option<(&mut Vec<u32>, f64)>,
 ) {
     // the current manoeuvre already made its threat safe last step
     let current_handled = matches!(
@@ -201,6 +425,8 @@ pub fn guide_one(
     // Evaluate every neighbour: the most imminent predicted threat, and the
     // current threat's geometry.
     let neighbors = if uav.avoids { neighbors } else { &[] };
+    let mut nothing = AllSensed::Slice(&[]);
+    let all = if uav.avoids { all } else { &mut nothing };
     let mut best: Option<Threat> = None;
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     for (i, n) in neighbors.iter().enumerate() {
@@ -217,11 +443,14 @@ pub fn guide_one(
         }
         // Cheap exact filter first: only bodies that are predicted threats
         // (or the current one) need the full decomposition.
-        if g.threat != Some(n.entity)
-            && d2 > rp * rp
-            && !collision_predicted(&to_na(los), &to_na(v_uav - n.velocity), rp, cfg.horizon)
-        {
-            continue;
+        if g.threat != Some(n.entity) && d2 > rp * rp {
+            let (los, rel) = (to_na(los), to_na(v_uav - n.velocity));
+            if !collision_predicted(&los, &rel, rp, cfg.horizon) {
+                if let Some((skips, rel_accel)) = schedule.as_mut() {
+                    skips[i] = certified_steps(&los, &rel, rp, cfg.horizon, *rel_accel, cfg.dt);
+                }
+                continue;
+            }
         }
         let geom = match plane_decomposition(&state, &obstacle_of(n), rp) {
             Ok(geom) => geom,
@@ -284,7 +513,8 @@ pub fn guide_one(
                 choose_side(
                     &state,
                     b,
-                    neighbors,
+                    &neighbors[b.index],
+                    all.get(),
                     uav.radius,
                     inflate,
                     cfg.horizon,
@@ -372,7 +602,7 @@ pub fn guide_one(
             return;
         }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
-            Ok(c) if turn_is_unsafe(&state, v_uav, &c.rates, motion, neighbors, uav, cfg) => {
+            Ok(c) if turn_is_unsafe(&state, v_uav, &c.rates, motion, all, uav, cfg) => {
                 // hold course this step: the turn would aim at a neighbour
                 g.rates = Default::default();
                 g.mode = if c.angle_to_goal <= cfg.convergence_tolerance {
@@ -405,13 +635,14 @@ fn turn_is_unsafe(
     velocity: DVec3,
     rates: &crate::guidance::UavRates,
     motion: &Motion,
-    neighbors: &[Neighbor],
+    all: &mut AllSensed<'_>,
     uav: &Uav,
     cfg: &SimConfig,
 ) -> bool {
     if *rates == crate::guidance::UavRates::default() {
         return false;
     }
+    let neighbors = all.get();
     let (heading, flight_path) = rates.advance_angles(state.heading, state.flight_path, cfg.dt);
     let next = crate::guidance::geometry::velocity_from_angles(state.speed, heading, flight_path);
     let now = to_na(velocity);
@@ -526,9 +757,11 @@ fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vec
 /// The tangent for a new manoeuvre against `threat`: options in order of
 /// needed change (ties by priority); the first whose resulting UAV velocity
 /// is outside the cone of every other predicted threat, else the first.
+#[allow(clippy::too_many_arguments)]
 fn choose_side(
     state: &UavState,
     threat: &Threat,
+    threat_body: &Neighbor,
     neighbors: &[Neighbor],
     uav_radius: f64,
     inflate: f64,
@@ -548,11 +781,11 @@ fn choose_side(
     let Some(first) = options.first() else {
         return Side::Right;
     };
-    let w = to_na(neighbors[threat.index].velocity);
+    let w = to_na(threat_body.velocity);
     for opt in &options {
         let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
-        let conflict = neighbors.iter().enumerate().any(|(i, n)| {
-            i != threat.index
+        let conflict = neighbors.iter().any(|n| {
+            n.entity != threat_body.entity
                 && collision_predicted(
                     &(to_na(n.position) - state.position),
                     &(v_uav - to_na(n.velocity)),

@@ -142,6 +142,10 @@ pub struct SimConfig {
     /// How neighbours are found: through rapier's BVH (default), or by
     /// testing every body (a baseline for benchmarks; quadratic).
     pub sensing: Sensing,
+    /// Skip neighbours certified threat-free for the next steps (default
+    /// true; see [`guide::guide_uavs`]): the same threats, found with
+    /// fewer reads. Off: every sensed body is tested every step.
+    pub schedule_threats: bool,
 }
 
 /// The neighbour search of [`SimConfig::sensing`].
@@ -168,6 +172,7 @@ impl Default for SimConfig {
             margin: 0.005,
             sense_every: 5,
             sensing: Sensing::Bvh,
+            schedule_threats: true,
         }
     }
 }

@@ -33,6 +33,12 @@ pub struct Physics {
     pub(crate) generation: u64,
     /// The largest body speed at the last writeback, m/s.
     pub(crate) max_speed: f64,
+    /// The acceleration bound of the time-to-threat schedule, m/s²: the
+    /// largest normal acceleration a UAV may command (max overload × g).
+    pub(crate) accel_bound: f64,
+    /// Bumped whenever a body's velocity changed by more than
+    /// `accel_bound · dt` in a step: it voids every certificate.
+    pub(crate) accel_epoch: u64,
 }
 
 impl Physics {
@@ -47,6 +53,8 @@ impl Physics {
             table: Vec::new(),
             generation: 0,
             max_speed: 0.0,
+            accel_bound: 0.0,
+            accel_epoch: 0,
         }
     }
 
@@ -104,6 +112,13 @@ impl Physics {
             self.world.remove_body(h.body);
             self.table[Self::slot(h.collider)] = None;
         }
+    }
+
+    /// How many times a body's velocity change exceeded the acceleration
+    /// bound of the time-to-threat schedule (each time, every UAV
+    /// re-evaluates all its neighbours).
+    pub fn schedule_resets(&self) -> u64 {
+        self.accel_epoch
     }
 
     /// The BVH leaf / table index of a collider.
@@ -243,6 +258,10 @@ pub(crate) fn create_bodies(
         };
         match result {
             Ok((radius, is_uav)) => {
+                if let Some(u) = uav {
+                    physics.accel_bound =
+                        physics.accel_bound.max(u.max_overload * cfg.gravity * 1.25);
+                }
                 // A zero-radius UAV still needs a collider to be sensed.
                 let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
                 // the velocity it starts with, so that the first step's
@@ -410,17 +429,25 @@ pub(crate) fn write_back(
 ) {
     let physics = &mut *physics;
     let mut max_speed = 0.0f64;
+    // a velocity change beyond the schedule's bound (with a rounding margin
+    // far below what the certificates keep)
+    let max_dv = physics.accel_bound * physics.world.integration_parameters.dt * (1.0 - 1e-9);
+    let mut jolt = false;
     for (h, mut m) in &mut q {
         let body = &physics.world.bodies[h.body];
         m.position = body.translation();
         m.velocity = body.linvel();
         if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
             n.position = m.position;
+            jolt |= (m.velocity - n.velocity).length() > max_dv;
             n.velocity = m.velocity;
         }
         max_speed = max_speed.max(m.velocity.length());
     }
     physics.max_speed = max_speed;
+    if jolt {
+        physics.accel_epoch += 1;
+    }
 }
 
 #[cfg(test)]
