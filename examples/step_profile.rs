@@ -3,7 +3,7 @@
 //! Actuate, Step, Writeback, Record) per step and per UAV-step: the median
 //! over windows of `sense_every` consecutive steps of each window's mean.
 //!
-//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--warmup K]`
+//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--sense-every K] [--warmup K]`
 //!
 //! The scenes are the benchmarks' (`benches/common.rs`), warmed up for K
 //! steps (default 100).
@@ -48,6 +48,13 @@ fn main() {
         cfg.sensing = Sensing::AllPairs;
     }
     cfg.schedule_threats = !args.iter().any(|a| a == "--no-schedule");
+    if let Some(k) = args
+        .iter()
+        .position(|a| a == "--sense-every")
+        .and_then(|i| args.get(i + 1)?.parse().ok())
+    {
+        cfg.sense_every = k;
+    }
     install(&mut world, &mut schedule, cfg).unwrap();
     world.resource_mut::<Verification>().enabled = verify;
     world.init_resource::<Marks>();
@@ -95,7 +102,7 @@ fn main() {
     // the BVH is queried once every `sense_every` steps: the median, over
     // windows of that many consecutive steps, of each window's mean (robust
     // to the shared machine's noise, and it counts the query steps)
-    let window = common::bench_config().sense_every.max(1) as usize;
+    let window = world.resource::<SimConfig>().sense_every.max(1) as usize;
     let median = |v: &mut Vec<f64>| {
         let mut means: Vec<f64> = v
             .chunks_exact(window)
@@ -114,6 +121,10 @@ fn main() {
         t * 1e6 / n as f64
     );
     let (mut uavs, mut cands, mut sensed, mut skipped) = (0usize, 0usize, 0usize, 0usize);
+    let mut modes = std::collections::BTreeMap::<String, usize>::new();
+    for g in world.query::<&Guidance>().iter(&world) {
+        *modes.entry(format!("{:?}", g.mode)).or_default() += 1;
+    }
     let step = world.resource::<SimClock>().step;
     {
         let cfg = world.resource::<SimConfig>().clone();
@@ -136,6 +147,7 @@ fn main() {
         world.resource::<Physics>().schedule_resets(),
         warmup + steps
     );
+    println!("  UAV modes at the end: {modes:?}");
     for (s, v) in sets.iter().zip(per_set.iter_mut()) {
         let m = median(v);
         println!(

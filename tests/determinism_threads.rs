@@ -96,9 +96,11 @@ fn run_scene(schedule_executor: Option<bool>, sense_every: u32) -> (u64, u32) {
 #[test]
 fn candidate_reuse_does_not_change_the_outcome() {
     let (every_step, m1) = run_scene(None, 1);
-    let (every_fifth, m5) = run_scene(None, 5);
-    println!("sense_every 1: {every_step:016x} ({m1}); 5: {every_fifth:016x} ({m5})");
-    assert_eq!(every_step, every_fifth);
+    for k in [5, 10, 20] {
+        let (every_kth, mk) = run_scene(None, k);
+        println!("sense_every 1: {every_step:016x} ({m1}); {k}: {every_kth:016x} ({mk})");
+        assert_eq!(every_step, every_kth, "sense_every {k}");
+    }
 }
 
 #[test]

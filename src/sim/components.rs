@@ -256,16 +256,13 @@ pub struct Neighbor {
 /// bodies within the sensing range from them, in place.
 #[derive(Component, Debug, Clone, PartialEq, Default)]
 pub struct Neighbors {
-    pub(crate) leaves: Vec<u32>,
+    pub(crate) cands: Vec<Candidate>,
     /// Steps since the query.
     pub(crate) age: u32,
     /// [`super::Physics`]'s insertion count at the query.
     pub(crate) generation: u64,
     /// Every body is a candidate ([`super::Sensing::AllPairs`]).
     pub(crate) all_pairs: bool,
-    /// Per candidate: the step at which the guidance reads it next (the
-    /// time-to-threat schedule of [`super::guide::guide_uavs`]).
-    pub(crate) due: Vec<u64>,
     /// [`super::Physics`]'s acceleration epoch the schedule belongs to.
     pub(crate) epoch: u64,
 }
@@ -288,7 +285,7 @@ impl Neighbors {
         let r2 = range * range;
         let all = self.all_pairs.then(|| physics.table.iter().flatten());
         let some =
-            (!self.all_pairs).then(|| self.leaves.iter().filter_map(|&leaf| physics.sensed(leaf)));
+            (!self.all_pairs).then(|| self.cands.iter().filter_map(|c| physics.sensed(c.leaf)));
         all.into_iter()
             .flatten()
             .chain(some.into_iter().flatten())
@@ -297,14 +294,23 @@ impl Neighbors {
 
     /// Number of candidates (bodies that may be within the sensing range).
     pub fn candidates(&self) -> usize {
-        self.leaves.len()
+        self.cands.len()
     }
 
     /// Number of candidates the time-to-threat schedule will not read at
     /// `step` (certified threat-free until a later step).
     pub fn certified_beyond(&self, step: u64) -> usize {
-        self.due.iter().filter(|&&d| d > step).count()
+        self.cands.iter().filter(|c| c.due > step).count()
     }
+}
+
+/// One neighbour candidate: a BVH leaf, and the step at which the guidance
+/// reads it next (the time-to-threat schedule of
+/// [`super::guide::guide_uavs`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Candidate {
+    pub(crate) due: u64,
+    pub(crate) leaf: u32,
 }
 
 /// The rapier handles of a body (added by the plugin).

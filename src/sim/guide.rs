@@ -48,7 +48,7 @@ use nalgebra::Vector3;
 use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::*;
 
-use super::components::{Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
+use super::components::{Candidate, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
 use crate::guidance::cone::ThreatFreeWindow;
@@ -85,8 +85,7 @@ pub fn sense_neighbors(
         |(old, old_leaves), (me, motion, g, mut cand)| {
             cand.all_pairs = all_pairs;
             if g.mode == Mode::Arrived || all_pairs {
-                cand.leaves.clear();
-                cand.due.clear();
+                cand.cands.clear();
                 return;
             }
             let p = motion.position;
@@ -109,27 +108,29 @@ pub fn sense_neighbors(
                     if old.len() < physics.table.len() {
                         old.resize(physics.table.len(), 0);
                     }
-                    for (&leaf, &due) in cand.leaves.iter().zip(cand.due.iter()) {
-                        old[leaf as usize] = due;
+                    for c in &cand.cands {
+                        old[c.leaf as usize] = c.due;
                     }
                 }
                 old_leaves.clear();
-                old_leaves.extend_from_slice(&cand.leaves);
-                cand.leaves.clear();
-                cand.leaves.extend(bvh.leaves(near).filter(|&leaf| {
-                    physics
-                        .sensed(leaf)
-                        .is_some_and(|n| n.entity != me && (n.position - p).length_squared() <= r2)
-                }));
-                cand.due.clear();
+                old_leaves.extend(cand.cands.iter().map(|c| c.leaf));
+                cand.cands.clear();
+                cand.cands.extend(
+                    bvh.leaves(near)
+                        .filter(|&leaf| {
+                            physics.sensed(leaf).is_some_and(|n| {
+                                n.entity != me && (n.position - p).length_squared() <= r2
+                            })
+                        })
+                        .map(|leaf| Candidate {
+                            due: if keep { old[leaf as usize] } else { 0 },
+                            leaf,
+                        }),
+                );
                 if keep {
-                    cand.due
-                        .extend(cand.leaves.iter().map(|&leaf| old[leaf as usize]));
                     for &leaf in old_leaves.iter() {
                         old[leaf as usize] = 0;
                     }
-                } else {
-                    cand.due.resize(cand.leaves.len(), 0);
                 }
                 cand.generation = physics.generation;
                 cand.age = 0;
@@ -205,24 +206,42 @@ pub fn guide_uavs(
             let nb = &mut *nb;
             // certificates are void after a jolt, a new configuration, or a
             // flight state changed from outside the plugin
-            let own_jolt =
-                (flight.velocity() - motion.velocity).length() > physics.accel_bound * cfg.dt;
+            let v_uav = flight.velocity();
+            let own_jolt = (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
             if nb.epoch != epoch || cfg_changed || own_jolt {
-                nb.due.fill(0);
+                for c in &mut nb.cands {
+                    c.due = 0;
+                }
                 nb.epoch = epoch;
             }
             slots.clear();
-            let r2 = cfg.sensing_range * cfg.sensing_range;
-            for (k, &leaf) in nb.leaves.iter().enumerate() {
-                if nb.due[k] > step {
+            let range = cfg.sensing_range;
+            for (k, c) in nb.cands.iter_mut().enumerate() {
+                if c.due > step {
                     continue;
                 }
-                if let Some(n) = physics.sensed(leaf)
-                    && n.entity != me
-                    && (n.position - motion.position).length_squared() <= r2
-                {
+                let Some(n) = physics.sensed(c.leaf) else {
+                    // a removed body (a new one in its slot rebuilds the list)
+                    c.due = u64::MAX;
+                    continue;
+                };
+                let d2 = (n.position - motion.position).length_squared();
+                if d2 <= range * range {
                     eval.push(*n);
                     slots.push(k);
+                } else {
+                    // out of range: not read again until it may be within it
+                    let s = (v_uav - n.velocity).length();
+                    let d = d2.sqrt();
+                    let stays_out = |k: u32| {
+                        let t = f64::from(k) * cfg.dt;
+                        d - s * t - 0.5 * rel_accel * t * t > range
+                    };
+                    let skip = [16, 8, 4, 2, 1]
+                        .into_iter()
+                        .find(|&k| stays_out(k))
+                        .unwrap_or(0);
+                    c.due = step + 1 + u64::from(skip);
                 }
             }
             skips.clear();
@@ -240,6 +259,7 @@ pub fn guide_uavs(
                 me,
                 uav,
                 flight,
+                v_uav,
                 motion,
                 eval,
                 &mut sensed,
@@ -248,7 +268,7 @@ pub fn guide_uavs(
                 Some((skips, rel_accel)),
             );
             for (&k, &skip) in slots.iter().zip(skips.iter()) {
-                nb.due[k] = step + 1 + u64::from(skip);
+                nb.cands[k].due = step + 1 + u64::from(skip);
             }
         },
     );
@@ -361,6 +381,7 @@ pub fn guide_one(
         me,
         uav,
         flight,
+        flight.velocity(),
         motion,
         neighbors,
         &mut AllSensed::Slice(neighbors),
@@ -373,12 +394,15 @@ pub fn guide_one(
 /// [`guide_one`] evaluating the threats among `neighbors` (all sensed
 /// bodies but those certified threat-free), with every sensed body in
 /// `all`; with `schedule`, each neighbour the cone test clears gets its
-/// certified steps there (relative acceleration bound, m/s²).
+/// certified steps there (relative acceleration bound, m/s²). `v_uav` is
+/// `flight.velocity()`, computed once by the caller (trigonometry is a large
+/// part of a cruising UAV's cost).
 #[allow(clippy::too_many_arguments)]
 fn guide_core(
     me: Entity,
     uav: &Uav,
     flight: &Flight,
+    v_uav: DVec3,
     motion: &Motion,
     neighbors: &[Neighbor],
     all: &mut AllSensed<'_>,
@@ -401,9 +425,6 @@ fn guide_core(
     if g.mode == Mode::Arrived {
         return;
     }
-    // the velocity, once (trigonometry is a large part of a cruising UAV's
-    // cost)
-    let v_uav = flight.velocity();
     // reached: the goal is within the tolerance of this step's path
     if let Some(goal) = uav.goal
         && segment_distance(motion.position, v_uav * cfg.dt, goal) <= cfg.goal_tolerance

@@ -129,7 +129,7 @@ pub struct SimConfig {
     /// verifier's tangent band (1 % of the summed radii). 0 reproduces the
     /// paper's R_p exactly.
     pub margin: f64,
-    /// Query the BVH every this many steps (default 5, at least 1). A query
+    /// Query the BVH every this many steps (default 10, at least 1). A query
     /// reaches `sensing_range + 1.25 · 2 v_max · sense_every · dt + 1 m`
     /// (v_max: the fastest body), so that no body can come within
     /// `sensing_range` before the next query; in between, each step keeps
@@ -137,7 +137,10 @@ pub struct SimConfig {
     /// [`Neighbors`] is thus the same as with a query every step
     /// (`tests/determinism_threads.rs` checks the states are bit-identical),
     /// unless a body accelerates beyond 1.25 v_max within the window; a
-    /// newly spawned body triggers a fresh query at once.
+    /// newly spawned body triggers a fresh query at once. Longer windows
+    /// mean fewer BVH descents but more candidates; the time-to-threat
+    /// schedule makes the far ones cheap (10 against 5: 15 % less time per
+    /// step in the 10 000-UAV benchmark scenes).
     pub sense_every: u32,
     /// How neighbours are found: through rapier's BVH (default), or by
     /// testing every body (a baseline for benchmarks; quadratic).
@@ -170,7 +173,7 @@ impl Default for SimConfig {
             resume_time_constant: 2.0,
             goal_tolerance: 10.0,
             margin: 0.005,
-            sense_every: 5,
+            sense_every: 10,
             sensing: Sensing::Bvh,
             schedule_threats: true,
         }

@@ -330,12 +330,29 @@ pub(crate) fn actuate_uavs(
             commands.entity(entity).remove::<PhysicsHandle>();
             continue;
         }
-        let v0 = flight.velocity();
+        // the velocity at the start of the step: the last actuation's
+        // (bit for bit `flight.velocity()`), unless the flight state was
+        // changed since (spawned, or set by a user's or another
+        // controller's system) — trigonometry is most of a cruising UAV's
+        // actuation
+        let v0 = if flight.is_changed() {
+            flight.velocity()
+        } else {
+            motion.velocity
+        };
         let r = g.rates;
-        flight.speed = (flight.speed + r.speed_rate * dt).clamp(uav.min_speed, uav.max_speed);
-        (flight.heading, flight.flight_path) =
-            r.advance_angles(flight.heading, flight.flight_path, dt);
-        let v1 = flight.velocity();
+        let speed = (flight.speed + r.speed_rate * dt).clamp(uav.min_speed, uav.max_speed);
+        let (heading, flight_path) = r.advance_angles(flight.heading, flight.flight_path, dt);
+        let v1 = if speed == flight.speed
+            && heading == flight.heading
+            && flight_path == flight.flight_path
+        {
+            v0
+        } else {
+            let f = &mut *flight;
+            (f.speed, f.heading, f.flight_path) = (speed, heading, flight_path);
+            f.velocity()
+        };
         // the trapezoidal step of the guidance core's integrator
         let p1 = motion.position + (v0 + v1) * 0.5 * dt;
         move_body(&mut physics.world.bodies[h.body], p1, v1);
