@@ -48,7 +48,9 @@ use nalgebra::Vector3;
 use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::*;
 
-use super::components::{Candidate, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
+use super::components::{
+    Candidate, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
+};
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
 use crate::guidance::cone::ThreatFreeWindow;
@@ -62,13 +64,13 @@ use crate::guidance::{
 /// Keeps each UAV's [`Neighbors`] candidates: every
 /// [`SimConfig::sense_every`] steps (and whenever bodies were inserted) the
 /// BVH is descended through the nodes whose boxes come within the enlarged
-/// reach (see there), and the bodies within that reach are kept; the
+/// reach (see there), and the bodies whose boxes do are kept; the
 /// guidance then reads those within [`SimConfig::sensing_range`] in place
 /// ([`Neighbors::sensed`]). Runs in parallel over UAVs.
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
-    mut q: Query<(Entity, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
+    mut q: Query<(&PhysicsHandle, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
 ) {
     let range = cfg.sensing_range;
     let physics = &*physics;
@@ -82,7 +84,8 @@ pub fn sense_neighbors(
     let all_pairs = cfg.sensing == super::Sensing::AllPairs;
     q.par_iter_mut().for_each_init(
         <(Vec<u64>, Vec<u32>)>::default,
-        |(old, old_leaves), (me, motion, g, mut cand)| {
+        |(old, old_leaves), (handle, motion, g, mut cand)| {
+            let own = Physics::slot(handle.collider) as u32;
             cand.all_pairs = all_pairs;
             if g.mode == Mode::Arrived || all_pairs {
                 cand.cands.clear();
@@ -116,12 +119,9 @@ pub fn sense_neighbors(
                 old_leaves.extend(cand.cands.iter().map(|c| c.leaf));
                 cand.cands.clear();
                 cand.cands.extend(
+                    // (the leaf's own box passed `near`: no table read here)
                     bvh.leaves(near)
-                        .filter(|&leaf| {
-                            physics.sensed(leaf).is_some_and(|n| {
-                                n.entity != me && (n.position - p).length_squared() <= r2
-                            })
-                        })
+                        .filter(|&leaf| leaf != own)
                         .map(|leaf| Candidate {
                             due: if keep { old[leaf as usize] } else { 0 },
                             leaf,

@@ -122,7 +122,7 @@ impl Physics {
     }
 
     /// The BVH leaf / table index of a collider.
-    fn slot(collider: ColliderHandle) -> usize {
+    pub(crate) fn slot(collider: ColliderHandle) -> usize {
         collider.into_raw_parts().0 as usize
     }
 

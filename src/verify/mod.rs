@@ -63,7 +63,7 @@ type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
 use glam::DVec3;
 use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};
 use rapier3d_f64::parry::math::Pose;
-use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
+use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode, BvhWorkspace};
 use rapier3d_f64::parry::query::{self, ShapeCastOptions};
 use rapier3d_f64::parry::shape::Ball;
 
@@ -162,21 +162,41 @@ pub struct EncounterRecord {
     pub verdict: Verdict,
 }
 
-#[derive(Debug, Clone, Copy)]
-struct Previous {
-    position: DVec3,
-}
-
 /// The verifier: feed it every sample, read its records.
-#[derive(Debug, Clone, Default)]
+#[derive(Clone, Default)]
 pub struct Verifier {
     /// Settings.
     pub config: VerifyConfig,
-    previous: IdMap<u64, Previous>,
+    /// The last sample's bodies, in its order: ids and centres.
+    previous_ids: Vec<u64>,
+    previous_positions: Vec<DVec3>,
     previous_time: Option<f64>,
+    /// The swept-sphere BVH of the last sample, leaf i = body i. When a
+    /// sample has the same bodies in the same order (the usual case), its
+    /// leaves are updated and the tree refitted and incrementally
+    /// optimised instead of rebuilt (a rebuild was 30 % of a 10 000-UAV
+    /// step); the candidate pairs are the same either way (an exact box
+    /// test decides them, the tree only prunes).
+    tree: Bvh,
+    workspace: BvhWorkspace,
+    /// Reused per-sample buffers.
+    starts: Vec<DVec3>,
+    boxes: Vec<Aabb>,
     encounters: IdMap<(u64, u64), EncounterRecord>,
     /// Candidate pairs examined so far (for cost reporting).
     pub pairs_examined: u64,
+}
+
+impl std::fmt::Debug for Verifier {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Verifier")
+            .field("config", &self.config)
+            .field("bodies", &self.previous_ids.len())
+            .field("previous_time", &self.previous_time)
+            .field("encounters", &self.encounters.len())
+            .field("pairs_examined", &self.pairs_examined)
+            .finish()
+    }
 }
 
 fn pose(p: DVec3) -> Pose {
@@ -199,20 +219,46 @@ impl Verifier {
     /// interval yet; a body missing from `bodies` has left.
     pub fn observe(&mut self, t: f64, bodies: &[BodySample]) {
         let dt = self.previous_time.map(|t0| t - t0).filter(|d| *d > 0.0);
+        let same_bodies = self.previous_ids.len() == bodies.len()
+            && self
+                .previous_ids
+                .iter()
+                .zip(bodies)
+                .all(|(&id, b)| id == b.id);
         // each body's sphere swept since the previous sample
-        let starts: Vec<DVec3> = bodies
-            .iter()
-            .map(|b| self.previous.get(&b.id).map_or(b.position, |p| p.position))
-            .collect();
-        let boxes: Vec<Aabb> = bodies
-            .iter()
-            .zip(&starts)
-            .map(|(b, s)| {
-                let r = DVec3::splat(b.radius);
-                Aabb::new(s.min(b.position) - r, s.max(b.position) + r)
-            })
-            .collect();
-        let bvh = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
+        let mut starts = std::mem::take(&mut self.starts);
+        starts.clear();
+        if same_bodies {
+            starts.extend_from_slice(&self.previous_positions);
+        } else {
+            let previous: IdMap<u64, DVec3> = self
+                .previous_ids
+                .iter()
+                .copied()
+                .zip(self.previous_positions.iter().copied())
+                .collect();
+            starts.extend(
+                bodies
+                    .iter()
+                    .map(|b| previous.get(&b.id).copied().unwrap_or(b.position)),
+            );
+        }
+        let mut boxes = std::mem::take(&mut self.boxes);
+        boxes.clear();
+        boxes.extend(bodies.iter().zip(&starts).map(|(b, s)| {
+            let r = DVec3::splat(b.radius);
+            Aabb::new(s.min(b.position) - r, s.max(b.position) + r)
+        }));
+        if same_bodies && !bodies.is_empty() {
+            for (i, b) in boxes.iter().enumerate() {
+                self.tree.insert_or_update_partially(*b, i as u32, 0.0);
+            }
+            self.tree.refit(&mut self.workspace);
+            self.tree.optimize_incremental(&mut self.workspace);
+        } else {
+            self.tree = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
+        }
+        let tree = std::mem::take(&mut self.tree);
         for (i, a) in bodies.iter().enumerate() {
             if !a.is_uav {
                 continue;
@@ -220,7 +266,7 @@ impl Verifier {
             // the UAV's swept sphere, grown by the verification radius
             let qa = boxes[i].loosened(self.config.radius);
             let near = |node: &BvhNode| node.aabb().intersects(&qa);
-            for j in bvh.leaves(near) {
+            for j in tree.leaves(near) {
                 let j = j as usize;
                 let b = &bodies[j];
                 if j == i || (b.is_uav && b.id < a.id) {
@@ -230,18 +276,17 @@ impl Verifier {
                 self.examine(t, dt, a, starts[i], b, starts[j]);
             }
         }
-        self.previous = bodies
-            .iter()
-            .map(|b| {
-                (
-                    b.id,
-                    Previous {
-                        position: b.position,
-                    },
-                )
-            })
-            .collect();
+        self.tree = tree;
+        if !same_bodies {
+            self.previous_ids.clear();
+            self.previous_ids.extend(bodies.iter().map(|b| b.id));
+        }
+        self.previous_positions.clear();
+        self.previous_positions
+            .extend(bodies.iter().map(|b| b.position));
         self.previous_time = Some(t);
+        self.starts = starts;
+        self.boxes = boxes;
     }
 
     fn examine(
