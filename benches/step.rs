@@ -5,7 +5,8 @@
 //!   maths, Table 1 geometry);
 //! * `avoidance`: the avoidance computation alone, given the same neighbour
 //!   candidates: the plugin's `guide_uavs` system (cone checks, threat
-//!   selection, PN command) against ORCA (dodgy_3d's raw
+//!   selection, PN command; every neighbour every step, and with the
+//!   time-to-threat schedule) against ORCA (dodgy_3d's raw
 //!   `Agent::compute_avoiding_velocity`) for every UAV of a warmed-up scene;
 //! * `step`: the whole fixed step (sensing, guidance, actuation, rapier
 //!   step, writeback, and the verifier when on), crossing flows and a
@@ -172,7 +173,11 @@ fn step(c: &mut Criterion) {
 
 /// The avoidance computation alone, on a warmed-up scene's neighbours: the
 /// Guide system for PN, the ORCA system for ORCA (each in a schedule of its
-/// own, on identical worlds).
+/// own, on identical worlds). PN is timed twice: `pn_guide` tests every
+/// sensed neighbour every step (the time-to-threat schedule off: the same
+/// neighbours ORCA processes), `pn_guide_scheduled` with the schedule on
+/// and the clock advanced one step per run (the scene frozen: certificates
+/// expire at their own pace, as in a run).
 fn avoidance(c: &mut Criterion) {
     let mut g = c.benchmark_group(format!("avoidance_{}t", threads()));
     g.sample_size(20);
@@ -180,12 +185,27 @@ fn avoidance(c: &mut Criterion) {
     for kind in [Kind::Crossing, Kind::Sphere] {
         for n in [1_000usize, 10_000] {
             g.throughput(Throughput::Elements(n as u64));
-            let (mut pn_world, _) = scene(kind, n, Variant::Pn, WARMUP);
-            let mut pn = Schedule::default();
-            pn.set_executor(SingleThreadedExecutor::new());
-            pn.add_systems(pn_avoid::sim::guide::guide_uavs);
-            let id = BenchmarkId::new(format!("{}/pn_guide", kind.name()), n);
-            g.bench_with_input(id, &n, |b, _| b.iter(|| pn.run(&mut pn_world)));
+            for scheduled in [false, true] {
+                let (mut pn_world, _) = scene(kind, n, Variant::Pn, WARMUP);
+                pn_world.resource_mut::<SimConfig>().schedule_threats = scheduled;
+                let mut pn = Schedule::default();
+                pn.set_executor(SingleThreadedExecutor::new());
+                pn.add_systems(pn_avoid::sim::guide::guide_uavs);
+                let name = if scheduled {
+                    "pn_guide_scheduled"
+                } else {
+                    "pn_guide"
+                };
+                let id = BenchmarkId::new(format!("{}/{name}", kind.name()), n);
+                g.bench_with_input(id, &n, |b, _| {
+                    b.iter(|| {
+                        pn.run(&mut pn_world);
+                        if scheduled {
+                            pn_world.resource_mut::<SimClock>().step += 1;
+                        }
+                    })
+                });
+            }
             let (mut orca_world, _) = scene(kind, n, Variant::Pn, WARMUP);
             let mut orca = Schedule::default();
             orca.set_executor(SingleThreadedExecutor::new());

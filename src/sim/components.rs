@@ -265,6 +265,8 @@ pub struct Neighbors {
     pub(crate) all_pairs: bool,
     /// [`super::Physics`]'s acceleration epoch the schedule belongs to.
     pub(crate) epoch: u64,
+    /// The step of the last BVH query: candidates' due steps count from it.
+    pub(crate) base: u64,
 }
 
 impl Neighbors {
@@ -300,17 +302,19 @@ impl Neighbors {
     /// Number of candidates the time-to-threat schedule will not read at
     /// `step` (certified threat-free until a later step).
     pub fn certified_beyond(&self, step: u64) -> usize {
-        self.cands.iter().filter(|c| c.due > step).count()
+        let now = step.saturating_sub(self.base).min(u64::from(u32::MAX)) as u32;
+        self.cands.iter().filter(|c| c.due > now).count()
     }
 }
 
 /// One neighbour candidate: a BVH leaf, and the step at which the guidance
 /// reads it next (the time-to-threat schedule of
-/// [`super::guide::guide_uavs`]).
+/// [`super::guide::guide_uavs`]), counted from [`Neighbors`]' base step
+/// (8 bytes: the guidance streams through every UAV's list every step).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Candidate {
-    pub(crate) due: u64,
     pub(crate) leaf: u32,
+    pub(crate) due: u32,
 }
 
 /// The rapier handles of a body (added by the plugin).

@@ -70,6 +70,7 @@ use crate::guidance::{
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
+    clock: Res<super::SimClock>,
     mut q: Query<(&PhysicsHandle, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
 ) {
     let range = cfg.sensing_range;
@@ -82,6 +83,7 @@ pub fn sense_neighbors(
         range
     };
     let all_pairs = cfg.sensing == super::Sensing::AllPairs;
+    let step = clock.step;
     q.par_iter_mut().for_each_init(
         <(Vec<u64>, Vec<u32>)>::default,
         |(old, old_leaves), (handle, motion, g, mut cand)| {
@@ -112,7 +114,7 @@ pub fn sense_neighbors(
                         old.resize(physics.table.len(), 0);
                     }
                     for c in &cand.cands {
-                        old[c.leaf as usize] = c.due;
+                        old[c.leaf as usize] = cand.base + u64::from(c.due);
                     }
                 }
                 old_leaves.clear();
@@ -123,7 +125,14 @@ pub fn sense_neighbors(
                     bvh.leaves(near)
                         .filter(|&leaf| leaf != own)
                         .map(|leaf| Candidate {
-                            due: if keep { old[leaf as usize] } else { 0 },
+                            // (0: due now)
+                            due: if keep {
+                                old[leaf as usize]
+                                    .saturating_sub(step)
+                                    .min(u64::from(u32::MAX)) as u32
+                            } else {
+                                0
+                            },
                             leaf,
                         }),
                 );
@@ -133,6 +142,7 @@ pub fn sense_neighbors(
                     }
                 }
                 cand.generation = physics.generation;
+                cand.base = step;
                 cand.age = 0;
             }
             cand.age = (cand.age + 1) % every;
@@ -216,13 +226,16 @@ pub fn guide_uavs(
             }
             slots.clear();
             let range = cfg.sensing_range;
+            // steps since the candidates' base (below 2^32: the list is
+            // rebuilt every `sense_every` steps)
+            let now = (step - nb.base).min(u64::from(u32::MAX)) as u32;
             for (k, c) in nb.cands.iter_mut().enumerate() {
-                if c.due > step {
+                if c.due > now {
                     continue;
                 }
                 let Some(n) = physics.sensed(c.leaf) else {
                     // a removed body (a new one in its slot rebuilds the list)
-                    c.due = u64::MAX;
+                    c.due = u32::MAX;
                     continue;
                 };
                 let d2 = (n.position - motion.position).length_squared();
@@ -241,7 +254,7 @@ pub fn guide_uavs(
                         .into_iter()
                         .find(|&k| stays_out(k))
                         .unwrap_or(0);
-                    c.due = step + 1 + u64::from(skip);
+                    c.due = now.saturating_add(1 + skip);
                 }
             }
             skips.clear();
@@ -268,7 +281,7 @@ pub fn guide_uavs(
                 Some((skips, rel_accel)),
             );
             for (&k, &skip) in slots.iter().zip(skips.iter()) {
-                nb.cands[k].due = step + 1 + u64::from(skip);
+                nb.cands[k].due = now.saturating_add(1 + skip);
             }
         },
     );
