@@ -119,6 +119,36 @@ pub fn orca_uavs(
     );
 }
 
+/// One UAV's inputs to an avoidance computation.
+pub struct AgentInputs {
+    pub entity: Entity,
+    pub uav: Uav,
+    pub flight: Flight,
+    pub motion: Motion,
+    pub guidance: Guidance,
+    /// The bodies it senses now.
+    pub sensed: Vec<Neighbor>,
+}
+
+/// Every active UAV's inputs, its sensed bodies read from the plugin's
+/// candidates (as the Guide and ORCA systems read them).
+pub fn sensed_lists(world: &mut World) -> Vec<AgentInputs> {
+    let range = world.resource::<SimConfig>().sensing_range;
+    let mut q = world.query::<(Entity, &Uav, &Flight, &Motion, &Guidance, &Neighbors)>();
+    let physics = world.resource::<Physics>();
+    q.iter(world)
+        .filter(|(_, _, _, _, g, _)| g.mode != Mode::Arrived)
+        .map(|(e, u, f, m, g, n)| AgentInputs {
+            entity: e,
+            uav: u.clone(),
+            flight: *f,
+            motion: *m,
+            guidance: g.clone(),
+            sensed: n.sensed(physics, e, m.position, range).copied().collect(),
+        })
+        .collect()
+}
+
 /// Switches a world's UAVs from PN to ORCA and adds the ORCA system.
 pub fn use_orca(world: &mut World, schedule: &mut Schedule) {
     let mut q = world.query::<&mut Uav>();

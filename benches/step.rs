@@ -4,10 +4,12 @@
 //! * `guidance_maths`: one collision-cone check, one PN command (pure
 //!   maths, Table 1 geometry);
 //! * `avoidance`: the avoidance computation alone, given the same neighbour
-//!   candidates: the plugin's `guide_uavs` system (cone checks, threat
-//!   selection, PN command; every neighbour every step, and with the
-//!   time-to-threat schedule) against ORCA (dodgy_3d's raw
-//!   `Agent::compute_avoiding_velocity`) for every UAV of a warmed-up scene;
+//!   lists (collected untimed from a warmed-up scene): `guide_one` (cone
+//!   checks, threat selection, PN command) against ORCA (dodgy_3d's raw
+//!   `Agent::compute_avoiding_velocity`) for every UAV, no ECS;
+//! * `avoidance_system`: the same as the systems run in the plugin: the
+//!   Guide system (in-place reads, time-to-threat schedule) against the
+//!   ORCA system on the same candidates;
 //! * `step`: the whole fixed step (sensing, guidance, actuation, rapier
 //!   step, writeback, and the verifier when on), crossing flows and a
 //!   sphere, 100 to 100 000 UAVs: PN with the verifier off and on, ORCA in
@@ -171,41 +173,77 @@ fn step(c: &mut Criterion) {
     g.finish();
 }
 
-/// The avoidance computation alone, on a warmed-up scene's neighbours: the
-/// Guide system for PN, the ORCA system for ORCA (each in a schedule of its
-/// own, on identical worlds). PN is timed twice: `pn_guide` tests every
-/// sensed neighbour every step (the time-to-threat schedule off: the same
-/// neighbours ORCA processes), `pn_guide_scheduled` with the schedule on
-/// and the clock advanced one step per run (the scene frozen: certificates
-/// expire at their own pace, as in a run).
+/// The avoidance computation alone, given the same neighbours: every UAV's
+/// sensed bodies are collected from a warmed-up scene first (untimed); then
+/// `pn` runs `guide_one` (cone filter, exact check, threat selection, PN or
+/// resume command) on each UAV's list from the same starting guidance
+/// state, and `orca` runs dodgy_3d's `compute_avoiding_velocity` on the
+/// same lists. No ECS, no sensing, one thread.
 fn avoidance(c: &mut Criterion) {
-    let mut g = c.benchmark_group(format!("avoidance_{}t", threads()));
+    let mut g = c.benchmark_group("avoidance");
     g.sample_size(20);
     g.measurement_time(Duration::from_secs(5));
     for kind in [Kind::Crossing, Kind::Sphere] {
         for n in [1_000usize, 10_000] {
             g.throughput(Throughput::Elements(n as u64));
-            for scheduled in [false, true] {
-                let (mut pn_world, _) = scene(kind, n, Variant::Pn, WARMUP);
-                pn_world.resource_mut::<SimConfig>().schedule_threats = scheduled;
-                let mut pn = Schedule::default();
-                pn.set_executor(SingleThreadedExecutor::new());
-                pn.add_systems(pn_avoid::sim::guide::guide_uavs);
-                let name = if scheduled {
-                    "pn_guide_scheduled"
-                } else {
-                    "pn_guide"
-                };
-                let id = BenchmarkId::new(format!("{}/{name}", kind.name()), n);
-                g.bench_with_input(id, &n, |b, _| {
-                    b.iter(|| {
-                        pn.run(&mut pn_world);
-                        if scheduled {
-                            pn_world.resource_mut::<SimClock>().step += 1;
-                        }
-                    })
-                });
-            }
+            let (mut world, _) = scene(kind, n, Variant::Pn, WARMUP);
+            let cfg = world.resource::<SimConfig>().clone();
+            let agents = common::sensed_lists(&mut world);
+            let id = BenchmarkId::new(format!("{}/pn", kind.name()), n);
+            g.bench_with_input(id, &n, |b, _| {
+                b.iter(|| {
+                    for a in &agents {
+                        let mut gd = a.guidance.clone();
+                        pn_avoid::sim::guide::guide_one(
+                            a.entity, &a.uav, &a.flight, &a.motion, &a.sensed, &mut gd, &cfg,
+                        );
+                        black_box(&gd);
+                    }
+                })
+            });
+            let id = BenchmarkId::new(format!("{}/orca", kind.name()), n);
+            let mut scratch = Vec::new();
+            g.bench_with_input(id, &n, |b, _| {
+                b.iter(|| {
+                    for a in &agents {
+                        black_box(common::orca_velocity(
+                            &a.uav,
+                            &a.flight,
+                            &a.motion,
+                            &a.sensed,
+                            &cfg,
+                            &mut scratch,
+                        ));
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+/// The same as systems, as they run in the plugin: the Guide system with
+/// its in-place reads and the time-to-threat schedule (the clock advanced
+/// one step per run on the frozen scene, so certificates expire at their
+/// own pace), against the ORCA system reading the same candidates.
+fn avoidance_system(c: &mut Criterion) {
+    let mut g = c.benchmark_group(format!("avoidance_system_{}t", threads()));
+    g.sample_size(20);
+    g.measurement_time(Duration::from_secs(5));
+    for kind in [Kind::Crossing, Kind::Sphere] {
+        for n in [1_000usize, 10_000] {
+            g.throughput(Throughput::Elements(n as u64));
+            let (mut pn_world, _) = scene(kind, n, Variant::Pn, WARMUP);
+            let mut pn = Schedule::default();
+            pn.set_executor(SingleThreadedExecutor::new());
+            pn.add_systems(pn_avoid::sim::guide::guide_uavs);
+            let id = BenchmarkId::new(format!("{}/pn_guide_scheduled", kind.name()), n);
+            g.bench_with_input(id, &n, |b, _| {
+                b.iter(|| {
+                    pn.run(&mut pn_world);
+                    pn_world.resource_mut::<SimClock>().step += 1;
+                })
+            });
             let (mut orca_world, _) = scene(kind, n, Variant::Pn, WARMUP);
             let mut orca = Schedule::default();
             orca.set_executor(SingleThreadedExecutor::new());
@@ -228,6 +266,7 @@ fn benches(c: &mut Criterion) {
     init_pool();
     guidance_maths(c);
     avoidance(c);
+    avoidance_system(c);
     step(c);
 }
 

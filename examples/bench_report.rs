@@ -75,29 +75,28 @@ fn main() {
         println!("{}/{}: median {:.1} ns", r.group, r.function, r.median_ns);
     }
     // avoidance-only: PN vs ORCA per agent
-    println!(
-        "\n| group | scene | UAVs | PN every neighbour, ns/UAV | PN scheduled, ns/UAV | ORCA, ns/UAV | ORCA / PN every | ORCA / PN scheduled |"
-    );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("\n| group | scene | UAVs | PN, ns/UAV | ORCA, ns/UAV | ORCA / PN |");
+    println!("|---|---|---|---|---|---|");
     let by_key: BTreeMap<(String, String, u64), f64> = results
         .iter()
         .filter_map(|r| Some(((r.group.clone(), r.function.clone(), r.value?), r.median_ns)))
         .collect();
     for ((group, function, n), pn) in &by_key {
-        if !group.starts_with("avoidance") || !function.ends_with("/pn_guide") {
+        // `avoidance`: scene/pn; `avoidance_system_*`: scene/pn_guide_scheduled
+        let Some(scene) = function
+            .strip_suffix("/pn")
+            .or_else(|| function.strip_suffix("/pn_guide_scheduled"))
+        else {
+            continue;
+        };
+        if !group.starts_with("avoidance") {
             continue;
         }
-        let scene = function.trim_end_matches("/pn_guide");
-        let get = |f: &str| by_key.get(&(group.clone(), format!("{scene}/{f}"), *n));
-        if let Some(orca) = get("orca") {
-            let per = |x: f64| x / *n as f64;
-            let (a, b) = (per(*pn), per(*orca));
-            let sched = get("pn_guide_scheduled").map(|x| per(*x));
+        if let Some(orca) = by_key.get(&(group.clone(), format!("{scene}/orca"), *n)) {
+            let (a, b) = (pn / *n as f64, orca / *n as f64);
             println!(
-                "| {group} | {scene} | {n} | {a:.1} | {} | {b:.1} | {:.2} | {} |",
-                sched.map_or("-".into(), |x| format!("{x:.1}")),
-                b / a,
-                sched.map_or("-".into(), |x| format!("{:.2}", b / x)),
+                "| {group} | {scene} | {n} | {a:.1} | {b:.1} | {:.2} |",
+                b / a
             );
         }
     }

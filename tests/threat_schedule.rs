@@ -46,3 +46,52 @@ fn converging_ring_is_unchanged() {
 fn waypoint_patrol_is_unchanged() {
     same_with_and_without("scenes/moving_obstacle.ron");
 }
+
+/// A flight state changed from outside the plugin (between two steps) is
+/// what the guidance and the actuation use at once, schedule on or off:
+/// the same states after the change, bit for bit.
+#[test]
+fn a_flight_state_set_by_the_user_is_seen_at_once() {
+    use bevy_ecs::prelude::*;
+    use pn_avoid::sim::scenarios::CrossingFlows;
+    use pn_avoid::sim::*;
+    let run = |schedule_threats: bool| {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        let cfg = SimConfig {
+            dt: 0.05,
+            sensing_range: 600.0,
+            horizon: 6.0,
+            schedule_threats,
+            ..Default::default()
+        };
+        install(&mut world, &mut schedule, cfg).unwrap();
+        CrossingFlows {
+            uavs: 200,
+            obstacles: 20,
+            block: 1_350.0,
+            ..Default::default()
+        }
+        .spawn(&mut world);
+        for step in 0..400 {
+            if step % 50 == 25 {
+                // every UAV turns 20° left and speeds up by 5 %
+                let mut q = world.query::<&mut Flight>();
+                for mut f in q.iter_mut(&mut world) {
+                    f.heading += 20f64.to_radians();
+                    f.speed *= 1.05;
+                }
+            }
+            schedule.run(&mut world);
+        }
+        let mut q = world.query::<(Entity, &Motion, &Guidance)>();
+        let mut rows: Vec<_> = q
+            .iter(&world)
+            .map(|(e, m, g)| (e.to_bits(), m.position.to_array(), g.maneuvers, g.mode))
+            .collect();
+        rows.sort_by_key(|r| r.0);
+        format!("{rows:?}")
+    };
+    let (on, off) = (run(true), run(false));
+    assert!(on == off, "the schedule changed the outcome of outside changes");
+}

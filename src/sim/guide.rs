@@ -42,6 +42,7 @@
 //! see the same needed change left and right, both pick right, and they
 //! separate; no deadlock and no mirrored turns into each other.
 
+use bevy_ecs::change_detection::DetectChanges;
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use nalgebra::Vector3;
@@ -160,8 +161,13 @@ pub fn sense_neighbors(
 /// **Time-to-threat schedule.** A neighbour the cheap cone test clears gets
 /// a certificate ([`crate::guidance::cone::collision_impossible_within`]) for the longest of 1, 2,
 /// 4, 8 or 16 steps in which no motion within the acceleration bound
-/// (twice [`Physics`]'s largest UAV overload) can make it a predicted
-/// threat, and it is not read again until then. `Writeback` checks every
+/// (per body 1.25 × the largest UAV's normal overload × g, so twice that
+/// between two bodies) can make it a predicted threat, and it is not read
+/// again until then; a candidate beyond the sensing range is not read
+/// until it could be within it. (The overload limits only the normal part
+/// of a command; a saturated PN command can also change the speed, which
+/// took the total 0.1–0.6 % beyond the normal limit in the crossing flows —
+/// hence the 1.25.) `Writeback` checks every
 /// body's velocity change against that bound; one that exceeds it (an
 /// obstacle turning at a waypoint, a speed change beyond the overload)
 /// voids every certificate, as do a changed [`SimConfig`] and a UAV whose
@@ -175,10 +181,12 @@ pub fn guide_uavs(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
     clock: Res<super::SimClock>,
+    actuated: Option<Res<super::Actuated>>,
+    ticks: bevy_ecs::system::SystemChangeTick,
     mut q: Query<(
         Entity,
         &Uav,
-        &Flight,
+        Ref<Flight>,
         &Motion,
         &mut Neighbors,
         &mut Guidance,
@@ -190,10 +198,13 @@ pub fn guide_uavs(
     let step = clock.step;
     let epoch = physics.accel_epoch;
     let rel_accel = 2.0 * physics.accel_bound;
+    let actuated = actuated.map(|a| a.0);
     let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
     q.par_iter_mut().for_each_init(
         Scratch::default,
         |sc: &mut Scratch, (me, uav, flight, motion, mut nb, mut g)| {
+            let flight_ref = &flight;
+            let flight: &Flight = flight_ref;
             let Scratch {
                 eval,
                 slots,
@@ -216,7 +227,14 @@ pub fn guide_uavs(
             let nb = &mut *nb;
             // certificates are void after a jolt, a new configuration, or a
             // flight state changed from outside the plugin
-            let v_uav = flight.velocity();
+            // the velocity, without trigonometry when the actuation was the
+            // last to set the flight state (see `Actuated`)
+            let v_uav = match actuated {
+                Some(t) if !flight_ref.last_changed().is_newer_than(t, ticks.this_run()) => {
+                    motion.velocity
+                }
+                _ => flight.velocity(),
+            };
             let own_jolt = (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
             if nb.epoch != epoch || cfg_changed || own_jolt {
                 for c in &mut nb.cands {

@@ -73,7 +73,7 @@ use bevy_ecs::schedule::ScheduleLabel;
 use thiserror::Error;
 
 pub use components::*;
-pub use physics::Physics;
+pub use physics::{Actuated, Physics};
 
 use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRAVITY, Side};
 
@@ -409,6 +409,7 @@ pub fn install(
     world.insert_resource(SimClock::default());
     world.insert_resource(SimLog::default());
     world.insert_resource(Verification::default());
+    world.insert_resource(physics::Actuated::default());
     schedule.configure_sets(
         (
             SimSystems::Sync,

@@ -33,8 +33,9 @@ pub struct Physics {
     pub(crate) generation: u64,
     /// The largest body speed at the last writeback, m/s.
     pub(crate) max_speed: f64,
-    /// The acceleration bound of the time-to-threat schedule, m/s²: the
-    /// largest normal acceleration a UAV may command (max overload × g).
+    /// The acceleration bound of the time-to-threat schedule, m/s²: 1.25 ×
+    /// the largest normal acceleration a UAV may command (max overload × g;
+    /// see [`super::guide::guide_uavs`]).
     pub(crate) accel_bound: f64,
     /// Bumped whenever a body's velocity changed by more than
     /// `accel_bound · dt` in a step: it voids every certificate.
@@ -313,6 +314,8 @@ pub(crate) fn remove_despawned(
 pub(crate) fn actuate_uavs(
     mut commands: Commands,
     cfg: Res<SimConfig>,
+    ticks: bevy_ecs::system::SystemChangeTick,
+    mut actuated: ResMut<Actuated>,
     mut physics: ResMut<Physics>,
     mut q: Query<(
         Entity,
@@ -324,6 +327,7 @@ pub(crate) fn actuate_uavs(
     )>,
 ) {
     let dt = cfg.dt;
+    actuated.0 = ticks.this_run();
     for (entity, uav, mut flight, mut motion, g, h) in &mut q {
         if g.mode == Mode::Arrived {
             physics.remove(entity);
@@ -360,6 +364,13 @@ pub(crate) fn actuate_uavs(
         motion.velocity = v1;
     }
 }
+
+/// The change tick of the last `actuate_uavs` run (a resource): a UAV
+/// whose [`Flight`] has not changed since has `Motion::velocity` equal, bit
+/// for bit, to `flight.velocity()` (the actuation wrote both), so the
+/// guidance can skip the trigonometry.
+#[derive(Resource, Debug, Clone, Copy, Default)]
+pub struct Actuated(pub(crate) bevy_ecs::change_detection::Tick);
 
 /// Moves a kinematic body to `position` and gives it `velocity` (what its
 /// users read from rapier); its colliders follow in [`step_physics`].
