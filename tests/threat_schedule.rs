@@ -93,5 +93,8 @@ fn a_flight_state_set_by_the_user_is_seen_at_once() {
         format!("{rows:?}")
     };
     let (on, off) = (run(true), run(false));
-    assert!(on == off, "the schedule changed the outcome of outside changes");
+    assert!(
+        on == off,
+        "the schedule changed the outcome of outside changes"
+    );
 }
