@@ -87,7 +87,7 @@ impl Default for CrossingFlows {
 }
 
 /// Clearance kept between any two spawned bodies' spheres, m.
-const SPAWN_GAP: f64 = 10.0;
+pub const SPAWN_GAP: f64 = 10.0;
 
 impl CrossingFlows {
     /// Spawns the scene; returns the UAV entities. UAVs sit on jittered
