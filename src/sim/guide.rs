@@ -203,8 +203,6 @@ pub fn guide_uavs(
     q.par_iter_mut().for_each_init(
         Scratch::default,
         |sc: &mut Scratch, (me, uav, flight, motion, mut nb, mut g)| {
-            let flight_ref = &flight;
-            let flight: &Flight = flight_ref;
             let Scratch {
                 eval,
                 slots,
@@ -213,7 +211,7 @@ pub fn guide_uavs(
             } = sc;
             eval.clear();
             if g.mode == Mode::Arrived || !uav.avoids {
-                guide_one(me, uav, flight, motion, eval, &mut g, cfg);
+                guide_one(me, uav, &flight, motion, eval, &mut g, cfg);
                 return;
             }
             if !schedule {
@@ -221,20 +219,20 @@ pub fn guide_uavs(
                     nb.sensed(physics, me, motion.position, cfg.sensing_range)
                         .copied(),
                 );
-                guide_one(me, uav, flight, motion, eval, &mut g, cfg);
+                guide_one(me, uav, &flight, motion, eval, &mut g, cfg);
                 return;
             }
             let nb = &mut *nb;
-            // certificates are void after a jolt, a new configuration, or a
-            // flight state changed from outside the plugin
             // the velocity, without trigonometry when the actuation was the
             // last to set the flight state (see `Actuated`)
             let v_uav = match actuated {
-                Some(t) if !flight_ref.last_changed().is_newer_than(t, ticks.this_run()) => {
+                Some(t) if !flight.last_changed().is_newer_than(t, ticks.this_run()) => {
                     motion.velocity
                 }
                 _ => flight.velocity(),
             };
+            // certificates are void after a jolt, a new configuration, or a
+            // flight state changed from outside the plugin
             let own_jolt = (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
             if nb.epoch != epoch || cfg_changed || own_jolt {
                 for c in &mut nb.cands {
@@ -264,14 +262,10 @@ pub fn guide_uavs(
                     // out of range: not read again until it may be within it
                     let s = (v_uav - n.velocity).length();
                     let d = d2.sqrt();
-                    let stays_out = |k: u32| {
+                    let skip = longest_window(|k| {
                         let t = f64::from(k) * cfg.dt;
                         d - s * t - 0.5 * rel_accel * t * t > range
-                    };
-                    let skip = [16, 8, 4, 2, 1]
-                        .into_iter()
-                        .find(|&k| stays_out(k))
-                        .unwrap_or(0);
+                    });
                     c.due = now.saturating_add(1 + skip);
                 }
             }
@@ -289,7 +283,7 @@ pub fn guide_uavs(
             guide_core(
                 me,
                 uav,
-                flight,
+                &flight,
                 v_uav,
                 motion,
                 eval,
@@ -358,8 +352,7 @@ impl AllSensed<'_> {
 }
 
 /// The number of whole steps (0, 1, 2, 4, 8 or 16) for which the pair is
-/// certainly no predicted threat ([`ThreatFreeWindow`]): 16 at once for
-/// most (far) bodies, else a binary search.
+/// certainly no predicted threat ([`ThreatFreeWindow`]).
 fn certified_steps(
     los: &Vector3<f64>,
     rel_velocity: &Vector3<f64>,
@@ -369,7 +362,13 @@ fn certified_steps(
     dt: f64,
 ) -> u32 {
     let w = ThreatFreeWindow::new(los, rel_velocity, rp, horizon, rel_accel);
-    let holds = |k: u32| w.holds(f64::from(k) * dt);
+    longest_window(|k| w.holds(f64::from(k) * dt))
+}
+
+/// The longest of 16, 8, 4, 2 and 1 steps for which `holds` (a test that,
+/// true for a window, is true for every shorter one) is true, or 0: 16 at
+/// once for most (far) bodies, else a binary search.
+fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
     if holds(16) {
         16
     } else if holds(4) {
