@@ -16,6 +16,12 @@ use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 /// entity.
 const UAV_FLAG: u128 = 1 << 64;
 
+/// The schedule's acceleration bound per body, as a multiple of the largest
+/// UAV normal acceleration (see [`super::guide::guide_uavs`]: a saturated PN
+/// command also changes the speed, 0.1–0.6 % beyond the normal limit in the
+/// crossing flows; a larger excess only voids the certificates).
+const SCHEDULE_ACCEL_FACTOR: f64 = 1.25;
+
 /// The rapier sets (a resource): a [`PhysicsWorld`] with zero gravity and the
 /// scene's dt, and the handles of every body by entity.
 #[derive(Resource)]
@@ -260,8 +266,9 @@ pub(crate) fn create_bodies(
         match result {
             Ok((radius, is_uav)) => {
                 if let Some(u) = uav {
-                    physics.accel_bound =
-                        physics.accel_bound.max(u.max_overload * cfg.gravity * 1.25);
+                    physics.accel_bound = physics
+                        .accel_bound
+                        .max(u.max_overload * cfg.gravity * SCHEDULE_ACCEL_FACTOR);
                 }
                 // A zero-radius UAV still needs a collider to be sensed.
                 let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
