@@ -8,10 +8,12 @@
 //!
 //! Every sample ([`Verifier::observe`]):
 //!
-//! 1. candidate pairs (a UAV and any other body) come from a parry BVH built
+//! 1. candidate pairs (a UAV and any other body) come from a parry BVH
 //!    over each body's sphere swept along its motion since the previous
-//!    sample, queried with each UAV's swept sphere grown by
-//!    [`VerifyConfig::radius`] — never all pairs;
+//!    sample (kept from sample to sample: leaves updated, refitted,
+//!    incrementally optimised; rebuilt when the bodies change), queried
+//!    with each UAV's swept sphere grown by [`VerifyConfig::radius`] —
+//!    never all pairs;
 //! 2. for each pair within the verification radius: parry's `contact`
 //!    query gives the signed surface gap at the sample; the minimum is
 //!    refined inside the interval by the closest approach of the two
