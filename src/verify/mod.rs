@@ -549,4 +549,36 @@ mod tests {
         );
         assert!(ver.records().is_empty());
     }
+
+    /// The kept tree (same bodies, same order) and a rebuilt one (the order
+    /// changed every other sample, one body leaving for a while) give the
+    /// same records: the tree only prunes.
+    #[test]
+    fn kept_and_rebuilt_trees_find_the_same_encounters() {
+        let mut a = Verifier::new(VerifyConfig::default());
+        let mut b = Verifier::new(VerifyConfig::default());
+        let dt = 0.1;
+        for k in 0..300 {
+            let t = k as f64 * dt;
+            let mut bodies: Vec<BodySample> = (0..60u64)
+                .map(|i| {
+                    let f = i as f64;
+                    let p = DVec3::new(f * 37.0 % 400.0, (f * 53.0) % 300.0, f % 7.0 * 10.0);
+                    let v = DVec3::new((f * 0.7).sin(), (f * 1.3).cos(), 0.1) * 20.0;
+                    body(i, p + v * t, v, 5.0 + f % 3.0, i % 4 != 0)
+                })
+                .collect();
+            if (100..120).contains(&k) {
+                bodies.retain(|x| x.id != 7);
+            }
+            a.observe(t, &bodies);
+            if k % 2 == 1 {
+                bodies.reverse();
+            }
+            b.observe(t, &bodies);
+        }
+        assert!(a.records().len() > 50, "{}", a.records().len());
+        assert_eq!(a.records(), b.records());
+        assert_eq!(a.pairs_examined, b.pairs_examined);
+    }
 }
