@@ -24,14 +24,24 @@ fn pool() {
     });
 }
 
-#[test]
-fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
+/// Runs 0..runs of a scene's sweep (seed 1, two threads): the records and
+/// their aggregate.
+fn sweep_runs(
+    path: &str,
+    runs: u64,
+) -> (Vec<pn_avoid::sweep::RunRecord>, pn_avoid::sweep::Aggregate) {
     pool();
-    let scene = pn_avoid::scene::load(Path::new("scenes/sweep_single.ron")).unwrap();
+    let scene = pn_avoid::scene::load(Path::new(path)).unwrap();
     let sweep = scene.sweep.clone().unwrap();
-    let indices: Vec<u64> = (0..1000).collect();
+    let indices: Vec<u64> = (0..runs).collect();
     let records = run_many(&scene, &sweep, 1, &indices, 2, |_| {});
     let a = aggregate(&scene.name, 1, &records);
+    (records, a)
+}
+
+#[test]
+fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
+    let (_, a) = sweep_runs("scenes/sweep_single.ron", 1000);
     println!("{}", serde_json::to_string_pretty(&a).unwrap());
     assert_eq!(a.runs, 1000);
     assert_eq!(
@@ -62,12 +72,7 @@ fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
 
 #[test]
 fn outside_the_envelope_outcomes_are_counted() {
-    pool();
-    let scene = pn_avoid::scene::load(Path::new("scenes/sweep_outside.ron")).unwrap();
-    let sweep = scene.sweep.clone().unwrap();
-    let indices: Vec<u64> = (0..300).collect();
-    let records = run_many(&scene, &sweep, 1, &indices, 2, |_| {});
-    let a = aggregate(&scene.name, 1, &records);
+    let (records, a) = sweep_runs("scenes/sweep_outside.ron", 300);
     for (what, c) in [("inside", &a.inside_bounds), ("outside", &a.outside_bounds)] {
         println!(
             "{what:>8}: {} runs, {} collisions, {} overload violations, {} not converged, {} without manoeuvre",
