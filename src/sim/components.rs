@@ -248,6 +248,19 @@ pub struct Neighbor {
     pub radius: f64,
     /// It is another UAV.
     pub is_uav: bool,
+    /// The manoeuvre this UAV announced at the end of the last step (`None`
+    /// for obstacles and for UAVs not avoiding): the pair it is avoiding
+    /// picks the matching side, as TCAS aircraft coordinate their senses.
+    pub intent: Option<Intent>,
+}
+
+/// A UAV's manoeuvre as others sense it: against which body, on which side.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Intent {
+    /// The body it avoids.
+    pub threat: Entity,
+    /// The tangent it steers to.
+    pub side: crate::guidance::Side,
 }
 
 /// A UAV's neighbour candidates, kept by the sense system: the BVH leaves

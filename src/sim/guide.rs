@@ -9,26 +9,44 @@
 //! the *threats*; the most imminent is the one with the smallest time to
 //! closest approach (ties: lower entity index).
 //!
-//! * With no manoeuvre under way, the most imminent threat starts one.
 //! * A manoeuvre stays latched on its threat, plane and side until it ends
 //!   (the tangent point is passed, [`crate::guidance::maneuver`]) or its
 //!   threat is no longer sensed — even while the velocity sits on the cone's
 //!   edge, where the cone test itself flickers.
-//! * It is replaced when another threat is predicted whose closest approach
-//!   comes before the current threat's (the most imminent threat drives the
-//!   UAV), or whenever another threat is predicted while the current one is
-//!   already handled (its manoeuvre is `Tracking` or `Clear`: the straight
-//!   line is on or outside its cone). Without the second rule a UAV gliding
-//!   along one threat's tangent ignores a second, later threat until the
-//!   first is passed, and meets it too late to turn (found by the 1 000-UAV
-//!   test).
-//! * Another UAV as the threat: the pair must turn their common relative
-//!   velocity the same way, see `reciprocal_side`.
-//! * Several threats at once: when a manoeuvre against an obstacle starts, the tangent options
-//!   are tried in order of needed change (ties by [`Side::PRIORITY`]); the
-//!   first whose resulting velocity is outside the cone (within the
-//!   horizon) of every other sensed body wins; if none is, the smallest
-//!   change wins.
+//! * **Several threats** ([`SimConfig::multi_threat`], default on). A
+//!   manoeuvre's *target velocity* is the UAV velocity its tangent asks for
+//!   (the relative velocity turned onto the tangent, plus the threat's
+//!   velocity). While the UAV still turns toward it, the manoeuvre stands as
+//!   long as that target is clear of every other predicted threat (at
+//!   `PLAN_HYSTERESIS` × R_p); once the velocity is on or outside the
+//!   tangent, any other predicted threat is a conflict. On a conflict, or
+//!   when no manoeuvre is under way, the new plan is the first tangent —
+//!   the most imminent threat's first, then every other threat's, each in
+//!   order of needed change — whose target is clear of every sensed body
+//!   at R_p. Only when no tangent is clear do the single-threat rules
+//!   below decide. Found by the sphere scene: under the single-threat rules
+//!   alone a UAV among hundreds of threats switched to whichever was most
+//!   imminent every step or two and never turned far enough for any.
+//! * Single-threat rules (the paper's law; all of it with `multi_threat`
+//!   off): with no manoeuvre under way the most imminent threat starts one;
+//!   it is replaced when another threat is predicted whose closest approach
+//!   comes before the current threat's, or whenever another threat is
+//!   predicted while the current one is already handled (its manoeuvre is
+//!   `Tracking` or `Clear`). Without the second rule a UAV gliding along
+//!   one threat's tangent ignores a second, later threat until the first is
+//!   passed (found by the 1 000-UAV test). Against an obstacle the side is
+//!   the first tangent, in order of needed change, whose resulting velocity
+//!   is clear of every other sensed body (else the side already turned to).
+//! * **UAV pairs agree on their sides** (`pair_side`): both must turn their
+//!   common relative velocity the same way — the same horizontal side,
+//!   opposite vertical sides. Each UAV announces its manoeuvre
+//!   ([`super::Neighbor::intent`], like TCAS coordinating its resolution
+//!   senses); a UAV starting against one that already avoids it takes the
+//!   matching side; two starting in the same step both compute the lower
+//!   entity's choice from the same inputs; and a pair found on cancelling
+//!   sides is fixed by the higher entity. Against another UAV, the plan
+//!   search above offers only that agreed side for the most imminent
+//!   threat.
 //!
 //! What is guaranteed: against one threat at a time, everything the guidance
 //! core guarantees (N inside its bounds: the pass stays outside R_p, no
@@ -389,6 +407,8 @@ fn obstacle_of(n: &Neighbor) -> ObstacleState {
 /// One evaluated threat.
 struct Threat {
     index: usize,
+    /// The R_p its check used, m.
+    rp: f64,
     t_ca: f64,
     geom: PlaneDecomposition,
     check: ConeCheck,
@@ -478,7 +498,8 @@ fn guide_core(
     let neighbors = if uav.avoids { neighbors } else { &[] };
     let mut nothing = AllSensed::Slice(&[]);
     let all = if uav.avoids { all } else { &mut nothing };
-    let mut best: Option<Threat> = None;
+    // every predicted threat, in neighbour order
+    let mut threats: Vec<Threat> = Vec::new();
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     for (i, n) in neighbors.iter().enumerate() {
         let rp_true = n.radius + uav.radius;
@@ -526,21 +547,25 @@ fn guide_core(
             current = Some((i, geom, check));
         }
         if check.collision_predicted {
-            let t_ca = check.time_to_closest_approach.unwrap_or(f64::INFINITY);
-            let better = best.as_ref().is_none_or(|b| {
-                t_ca < b.t_ca
-                    || (t_ca == b.t_ca && n.entity.to_bits() < neighbors[b.index].entity.to_bits())
+            threats.push(Threat {
+                index: i,
+                rp,
+                t_ca: check.time_to_closest_approach.unwrap_or(f64::INFINITY),
+                geom,
+                check,
             });
-            if better {
-                best = Some(Threat {
-                    index: i,
-                    t_ca,
-                    geom,
-                    check,
-                });
-            }
         }
     }
+    // the most imminent (ties: lower entity index)
+    let best = (0..threats.len()).min_by(|&a, &b| {
+        let (a, b) = (&threats[a], &threats[b]);
+        a.t_ca.total_cmp(&b.t_ca).then_with(|| {
+            neighbors[a.index]
+                .entity
+                .to_bits()
+                .cmp(&neighbors[b.index].entity.to_bits())
+        })
+    });
 
     // The current manoeuvre: still under way?
     if g.mode == Mode::Avoiding && current.is_none() {
@@ -551,53 +576,124 @@ fn guide_core(
         .and_then(|(_, _, c)| c.time_to_closest_approach)
         .unwrap_or(f64::INFINITY);
 
-    // Start, or replace by a more imminent threat.
-    if let Some(b) = best.as_ref() {
-        let other = neighbors[b.index].entity;
-        let start = g.mode != Mode::Avoiding
-            || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
-        if start {
-            let side = if neighbors[b.index].is_uav {
-                reciprocal_side(&b.check, me, other)
-            } else {
-                let prefer = g.side.filter(|_| g.mode == Mode::Avoiding);
-                choose_side(
+    // Start, keep or replace the manoeuvre: (neighbour, geometry, check, side).
+    let avoiding = g.mode == Mode::Avoiding;
+    let mt = cfg.multi_threat;
+    let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
+    // A pair avoiding each other on sides that cancel (one chose before it
+    // saw the other's intent): the higher entity takes the mirror of the
+    // lower's side. Without this the two circled each other for minutes
+    // (found by the sphere scene).
+    if avoiding && let Some((ci, geom, check)) = current.as_ref() {
+        let n = &neighbors[*ci];
+        if n.is_uav
+            && let Some(i) = n.intent.filter(|i| i.threat == me)
+            && me.to_bits() > n.entity.to_bits()
+        {
+            let want = pair_mirror(i.side);
+            if g.side != Some(want) && check.option(want).is_some() {
+                decision = Some((*ci, *geom, *check, want));
+            }
+        }
+    }
+    if decision.is_none()
+        && let Some(bi) = best
+    {
+        let entity_of = |k: usize| neighbors[threats[k].index].entity;
+        let same_plan = |k: usize, side: Side| {
+            avoiding && g.threat == Some(entity_of(k)) && g.side == Some(side)
+        };
+        let chosen = if mt
+            && avoiding
+            && !current_handled
+            && plan_holds(
+                &state,
+                current.as_ref(),
+                g,
+                neighbors,
+                &threats,
+                uav.radius,
+                inflate,
+                cfg.horizon,
+            ) {
+            None
+        } else if let Some((k, side)) = mt
+            .then(|| {
+                clear_plan(
                     &state,
-                    b,
-                    &neighbors[b.index],
+                    &threats,
+                    bi,
+                    neighbors,
                     all.get(),
+                    me,
+                    motion,
                     uav.radius,
                     inflate,
                     cfg.horizon,
-                    prefer,
                 )
-            };
-            let av = avoidance_vector(&b.geom, side);
-            let (gain, bounds) = match &av {
-                Ok(av) => gain_for(uav.gain, &state, &b.geom, av, &limit, cfg),
-                Err(_) => (GAIN_LOWER_BOUND + 1.0, None),
-            };
-            let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
-            if let Some(old) = replaced {
-                g.events.push(SimEventKind::ManeuverEnded { threat: old });
-            }
-            g.mode = Mode::Avoiding;
-            g.threat = Some(other);
-            g.side = Some(side);
-            g.gain = Some(gain);
-            g.converged = false;
-            g.maneuvers += 1;
-            g.events.push(SimEventKind::ManeuverStarted {
-                threat: other,
-                side,
-                gain,
-                n_min: bounds.map(|b| b.0),
-                n_max: bounds.and_then(|b| b.1),
-                eta0: av.as_ref().map_or(0.0, |a| a.eta.abs()),
-                replaced,
-            });
-            current = Some((b.index, b.geom, b.check));
+            })
+            .flatten()
+        {
+            (!same_plan(k, side)).then_some((k, side))
+        } else {
+            // the single-threat rules: the most imminent threat, when no
+            // manoeuvre is under way, or when it comes before the current
+            // threat or the current threat is already handled
+            let b = &threats[bi];
+            let other = entity_of(bi);
+            let start =
+                !avoiding || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
+            start.then(|| {
+                let side = if neighbors[b.index].is_uav {
+                    pair_side(me, motion, &neighbors[b.index], b.rp, cfg.horizon, &b.check)
+                } else {
+                    let prefer = g.side.filter(|_| avoiding);
+                    choose_side(
+                        &state,
+                        b,
+                        &neighbors[b.index],
+                        all.get(),
+                        uav.radius,
+                        inflate,
+                        cfg.horizon,
+                        prefer,
+                    )
+                };
+                (bi, side)
+            })
+        };
+        decision = chosen.map(|(k, side)| {
+            let t = &threats[k];
+            (t.index, t.geom, t.check, side)
+        });
+    }
+    if let Some((index, geom, check, side)) = decision {
+        let other = neighbors[index].entity;
+        let av = avoidance_vector(&geom, side);
+        let (gain, bounds) = match &av {
+            Ok(av) => gain_for(uav.gain, &state, &geom, av, &limit, cfg),
+            Err(_) => (GAIN_LOWER_BOUND + 1.0, None),
+        };
+        let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
+        if let Some(old) = replaced {
+            g.events.push(SimEventKind::ManeuverEnded { threat: old });
         }
+        g.mode = Mode::Avoiding;
+        g.threat = Some(other);
+        g.side = Some(side);
+        g.gain = Some(gain);
+        g.converged = false;
+        g.maneuvers += 1;
+        g.events.push(SimEventKind::ManeuverStarted {
+            threat: other,
+            side,
+            gain,
+            n_min: bounds.map(|b| b.0),
+            n_max: bounds.and_then(|b| b.1),
+            eta0: av.as_ref().map_or(0.0, |a| a.eta.abs()),
+            replaced,
+        });
+        current = Some((index, geom, check));
     }
 
     if g.mode == Mode::Avoiding
@@ -790,6 +886,70 @@ fn reciprocal_side(check: &ConeCheck, me: Entity, other: Entity) -> Side {
     best.side
 }
 
+/// The side the other UAV of a pair takes for `side` so that both turn
+/// their common relative velocity the same way: the same horizontal side
+/// (each rotating its own relative velocity clockwise rotates the pair's
+/// both ways the same), the opposite vertical side (one climbs, one
+/// descends).
+fn pair_mirror(side: Side) -> Side {
+    match side {
+        Side::Up => Side::Down,
+        Side::Down => Side::Up,
+        s => s,
+    }
+}
+
+/// The tangent against another UAV, agreed by the pair: the mirror
+/// ([`pair_mirror`]) of the side it announced against this UAV
+/// ([`Neighbor::intent`]) if it did; else the lower entity's
+/// [`reciprocal_side`] computed by both from the same inputs (the sensing
+/// table's positions and velocities), mirrored for the higher entity. Each
+/// UAV's own cone check alone did not make them agree: in a near tie, or
+/// when one starts a step after the other, both climbed (found by the
+/// sphere scene). `own` (this UAV's check) decides when the agreed side is
+/// not one of its options.
+fn pair_side(
+    me: Entity,
+    motion: &Motion,
+    other: &Neighbor,
+    rp: f64,
+    horizon: f64,
+    own: &ConeCheck,
+) -> Side {
+    let usable = |s: Side| own.option(s).is_some().then_some(s);
+    if let Some(i) = other.intent.filter(|i| i.threat == me)
+        && let Some(s) = usable(pair_mirror(i.side))
+    {
+        return s;
+    }
+    let lower = me.to_bits() < other.entity.to_bits();
+    let (a, b) = if lower {
+        (
+            (motion.position, motion.velocity),
+            (other.position, other.velocity),
+        )
+    } else {
+        (
+            (other.position, other.velocity),
+            (motion.position, motion.velocity),
+        )
+    };
+    let canonical = UavState::from_velocity(to_na(a.0), to_na(a.1))
+        .and_then(|s| plane_decomposition(&s, &ObstacleState::moving(to_na(b.0), to_na(b.1)), rp))
+        .and_then(|g| collision_cone_check(&g, horizon));
+    let (lo, hi) = if lower {
+        (me, other.entity)
+    } else {
+        (other.entity, me)
+    };
+    canonical
+        .ok()
+        .map(|c| reciprocal_side(&c, lo, hi))
+        .map(|s| if lower { s } else { pair_mirror(s) })
+        .and_then(usable)
+        .unwrap_or_else(|| reciprocal_side(own, me, other.entity))
+}
+
 /// The relative velocity after turning onto `side`'s tangent, m/s.
 fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vector3<f64> {
     match side.plane() {
@@ -803,6 +963,144 @@ fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vec
             Vector3::new(v * theta.cos() * ch, v * theta.cos() * sh, v * theta.sin())
         }
     }
+}
+
+/// The UAV velocity a manoeuvre on `side`'s tangent of `threat` aims at
+/// (the relative velocity turned onto the tangent, plus the threat's
+/// velocity), m/s; `None` when that tangent does not exist.
+fn target_velocity(
+    geom: &PlaneDecomposition,
+    check: &ConeCheck,
+    side: Side,
+    threat: &Neighbor,
+) -> Option<Vector3<f64>> {
+    check
+        .option(side)
+        .map(|o| turned_rel_velocity(geom, side, o.target) + to_na(threat.velocity))
+}
+
+/// Would flying `velocity` put the UAV on collision course (cone and
+/// horizon) with `body`?
+fn conflicts(
+    state: &UavState,
+    velocity: &Vector3<f64>,
+    body: &Neighbor,
+    uav_radius: f64,
+    inflate: f64,
+    horizon: f64,
+) -> bool {
+    collision_predicted(
+        &(to_na(body.position) - state.position),
+        &(velocity - to_na(body.velocity)),
+        (body.radius + uav_radius) * inflate,
+        horizon,
+    )
+}
+
+/// The manoeuvre under way, still turning toward its tangent, stands: its
+/// target velocity ([`target_velocity`]) is clear of every predicted threat
+/// but its own. (Once the velocity is on or outside the tangent, the
+/// manoeuvre holds it, and every other predicted threat is a conflict.)
+#[allow(clippy::too_many_arguments)]
+fn plan_holds(
+    state: &UavState,
+    current: Option<&(usize, PlaneDecomposition, ConeCheck)>,
+    g: &Guidance,
+    neighbors: &[Neighbor],
+    threats: &[Threat],
+    uav_radius: f64,
+    inflate: f64,
+    horizon: f64,
+) -> bool {
+    let (Some((ci, geom, check)), Some(side)) = (current, g.side) else {
+        return false;
+    };
+    let Some(v) = target_velocity(geom, check, side, &neighbors[*ci]) else {
+        return false;
+    };
+    threats.iter().all(|t| {
+        t.index == *ci
+            || !conflicts(
+                state,
+                &v,
+                &neighbors[t.index],
+                uav_radius,
+                inflate * PLAN_HYSTERESIS,
+                horizon,
+            )
+    })
+}
+
+/// The plan under way stands while its target velocity misses every other
+/// predicted threat by this fraction of R_p ([`plan_holds`]); a new plan
+/// must miss every body by R_p itself ([`clear_plan`]). Without the gap,
+/// two plans each at the edge of the other's threat replaced each other
+/// every step (found by the sphere scene). Measured on the sphere, crossing,
+/// ring and grid scenes (11 runs, see the README): 0.6, 0.8, 0.9 and 1.0
+/// all cut the sphere collisions 2.3–7.5×; 0.8 did best, none broke the
+/// others.
+const PLAN_HYSTERESIS: f64 = 0.8;
+
+/// A manoeuvre whose target velocity is clear of every sensed body
+/// (`all`) but its own threat: the first of the tangents of every predicted
+/// threat, the most imminent threat's first, then the others', each in
+/// order of needed change (ties: the more imminent threat, then
+/// [`Side::PRIORITY`]); against another UAV only its reciprocal side
+/// ([`reciprocal_side`]: a pair choosing differently cancels). `None` when
+/// none is clear.
+#[allow(clippy::too_many_arguments)]
+fn clear_plan(
+    state: &UavState,
+    threats: &[Threat],
+    primary: usize,
+    neighbors: &[Neighbor],
+    all: &[Neighbor],
+    me: Entity,
+    motion: &Motion,
+    uav_radius: f64,
+    inflate: f64,
+    horizon: f64,
+) -> Option<(usize, Side)> {
+    let by_change = |a: &(usize, f64, crate::guidance::TangentOption),
+                     b: &(usize, f64, crate::guidance::TangentOption)| {
+        let (x, y) = (a.2.change.abs(), b.2.change.abs());
+        if (x - y).abs() <= crate::guidance::cone::TIE_TOLERANCE {
+            a.1.total_cmp(&b.1)
+        } else {
+            x.total_cmp(&y)
+        }
+    };
+    // (threat, its closest approach, option): against another UAV only
+    // the reciprocal side, which the pair agrees on
+    let options_of = |k: usize| {
+        let t = &threats[k];
+        let body = &neighbors[t.index];
+        let only = (body.is_uav && k == primary)
+            .then(|| pair_side(me, motion, body, t.rp, horizon, &t.check));
+        t.check
+            .options
+            .iter()
+            .flatten()
+            .filter(move |o| only.is_none_or(|s| o.side == s))
+            .map(move |o| (k, t.t_ca, *o))
+    };
+    // stable sorts keep the priority order among equal changes
+    let mut first: Vec<_> = options_of(primary).collect();
+    first.sort_by(by_change);
+    let mut rest: Vec<_> = (0..threats.len())
+        .filter(|&k| k != primary)
+        .flat_map(options_of)
+        .collect();
+    rest.sort_by(by_change);
+    first.into_iter().chain(rest).find_map(|(k, _, o)| {
+        let t = &threats[k];
+        let body = &neighbors[t.index];
+        let v = target_velocity(&t.geom, &t.check, o.side, body)?;
+        let clear = all.iter().all(|n| {
+            n.entity == body.entity || !conflicts(state, &v, n, uav_radius, inflate, horizon)
+        });
+        clear.then_some((k, o.side))
+    })
 }
 
 /// The tangent for a new manoeuvre against `threat`: options in order of

@@ -149,6 +149,13 @@ pub struct SimConfig {
     /// true; see [`guide::guide_uavs`]): the same threats, found with
     /// fewer reads. Off: every sensed body is tested every step.
     pub schedule_threats: bool,
+    /// Plan each manoeuvre against every predicted threat at once
+    /// (default true; see [`guide`]): a manoeuvre under way stands while its
+    /// target velocity is clear of every other predicted threat, and a new
+    /// one takes the first tangent (of any threat) whose target velocity is
+    /// clear of every sensed body. Off: the paper's law, one threat at a
+    /// time, the most imminent driving.
+    pub multi_threat: bool,
 }
 
 /// The neighbour search of [`SimConfig::sensing`].
@@ -176,6 +183,7 @@ impl Default for SimConfig {
             sense_every: 10,
             sensing: Sensing::Bvh,
             schedule_threats: true,
+            multi_threat: true,
         }
     }
 }

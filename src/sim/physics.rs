@@ -8,7 +8,7 @@ use glam::DVec3;
 use rapier3d_f64::prelude::*;
 
 use super::components::{
-    Flight, Guidance, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
+    Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
 use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 
@@ -110,6 +110,7 @@ impl Physics {
             velocity: DVec3::ZERO,
             radius,
             is_uav,
+            intent: None,
         });
         h
     }
@@ -460,7 +461,7 @@ pub(crate) fn step_physics(mut physics: ResMut<Physics>) {
 /// and into the sensing table.
 pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
-    mut q: Query<(&PhysicsHandle, &mut Motion)>,
+    mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Guidance>)>,
 ) {
     let physics = &mut *physics;
     let mut max_speed = 0.0f64;
@@ -468,7 +469,7 @@ pub(crate) fn write_back(
     // far below what the certificates keep)
     let max_dv = physics.accel_bound * physics.world.integration_parameters.dt * (1.0 - 1e-9);
     let mut jolt = false;
-    for (h, mut m) in &mut q {
+    for (h, mut m, g) in &mut q {
         let body = &physics.world.bodies[h.body];
         m.position = body.translation();
         m.velocity = body.linvel();
@@ -476,6 +477,12 @@ pub(crate) fn write_back(
             n.position = m.position;
             jolt |= (m.velocity - n.velocity).length() > max_dv;
             n.velocity = m.velocity;
+            n.intent = g.filter(|g| g.mode == Mode::Avoiding).and_then(|g| {
+                Some(Intent {
+                    threat: g.threat?,
+                    side: g.side?,
+                })
+            });
         }
         max_speed = max_speed.max(m.velocity.length());
     }
