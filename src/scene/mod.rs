@@ -121,6 +121,11 @@ pub struct GuidanceSpec {
     /// Safety margin, fraction of R_p (default 0.005).
     #[serde(default)]
     pub margin: Option<f64>,
+    /// Plan each manoeuvre against every predicted threat (default true);
+    /// false flies the paper's one-threat-at-a-time law
+    /// ([`crate::sim::SimConfig::multi_threat`]).
+    #[serde(default)]
+    pub multi_threat: Option<bool>,
 }
 
 /// Verifier settings.
@@ -484,6 +489,9 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             ));
         }
         config.margin = v;
+    }
+    if let Some(v) = g.multi_threat {
+        config.multi_threat = v;
     }
     config
         .validate()

@@ -627,6 +627,7 @@ fn guide_core(
                     all.get(),
                     me,
                     motion,
+                    g,
                     uav.radius,
                     inflate,
                     cfg.horizon,
@@ -645,7 +646,15 @@ fn guide_core(
                 !avoiding || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
             start.then(|| {
                 let side = if neighbors[b.index].is_uav {
-                    pair_side(me, motion, &neighbors[b.index], b.rp, cfg.horizon, &b.check)
+                    pair_side(
+                        me,
+                        motion,
+                        &neighbors[b.index],
+                        current_side(g, other),
+                        b.rp,
+                        cfg.horizon,
+                        &b.check,
+                    )
                 } else {
                     let prefer = g.side.filter(|_| avoiding);
                     choose_side(
@@ -886,6 +895,12 @@ fn reciprocal_side(check: &ConeCheck, me: Entity, other: Entity) -> Side {
     best.side
 }
 
+/// The side of the manoeuvre under way against `other`, if any.
+fn current_side(g: &Guidance, other: Entity) -> Option<Side> {
+    g.side
+        .filter(|_| g.mode == Mode::Avoiding && g.threat == Some(other))
+}
+
 /// The side the other UAV of a pair takes for `side` so that both turn
 /// their common relative velocity the same way: the same horizontal side
 /// (each rotating its own relative velocity clockwise rotates the pair's
@@ -899,9 +914,11 @@ fn pair_mirror(side: Side) -> Side {
     }
 }
 
-/// The tangent against another UAV, agreed by the pair: the mirror
-/// ([`pair_mirror`]) of the side it announced against this UAV
-/// ([`Neighbor::intent`]) if it did; else the lower entity's
+/// The tangent against another UAV, agreed by the pair: for the lower
+/// entity already avoiding it, its `current` side (the higher follows it;
+/// re-picking here swapped the pair's sides back and forth); else the
+/// mirror ([`pair_mirror`]) of the side the other announced against this
+/// UAV ([`Neighbor::intent`]) if it did; else the lower entity's
 /// [`reciprocal_side`] computed by both from the same inputs (the sensing
 /// table's positions and velocities), mirrored for the higher entity. Each
 /// UAV's own cone check alone did not make them agree: in a near tie, or
@@ -912,17 +929,22 @@ fn pair_side(
     me: Entity,
     motion: &Motion,
     other: &Neighbor,
+    current: Option<Side>,
     rp: f64,
     horizon: f64,
     own: &ConeCheck,
 ) -> Side {
     let usable = |s: Side| own.option(s).is_some().then_some(s);
+    let lower = me.to_bits() < other.entity.to_bits();
+    // the lower entity's side stands (the higher follows it)
+    if lower && let Some(s) = current.and_then(usable) {
+        return s;
+    }
     if let Some(i) = other.intent.filter(|i| i.threat == me)
         && let Some(s) = usable(pair_mirror(i.side))
     {
         return s;
     }
-    let lower = me.to_bits() < other.entity.to_bits();
     let (a, b) = if lower {
         (
             (motion.position, motion.velocity),
@@ -1057,6 +1079,7 @@ fn clear_plan(
     all: &[Neighbor],
     me: Entity,
     motion: &Motion,
+    g: &Guidance,
     uav_radius: f64,
     inflate: f64,
     horizon: f64,
@@ -1075,8 +1098,17 @@ fn clear_plan(
     let options_of = |k: usize| {
         let t = &threats[k];
         let body = &neighbors[t.index];
-        let only = (body.is_uav && k == primary)
-            .then(|| pair_side(me, motion, body, t.rp, horizon, &t.check));
+        let only = (body.is_uav && k == primary).then(|| {
+            pair_side(
+                me,
+                motion,
+                body,
+                current_side(g, body.entity),
+                t.rp,
+                horizon,
+                &t.check,
+            )
+        });
         t.check
             .options
             .iter()
