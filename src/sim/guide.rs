@@ -23,12 +23,13 @@
 //!   when no manoeuvre is under way, the new plan is the first tangent —
 //!   the most imminent threat's first, then every other threat's, each in
 //!   order of needed change — whose target is clear of every sensed body
-//!   at R_p. Only when no tangent is clear do the single-threat rules
-//!   below decide. Found by the sphere scene: under the single-threat rules
-//!   alone a UAV among hundreds of threats switched to whichever was most
-//!   imminent every step or two and never turned far enough for any.
+//!   at R_p; when none is, the one whose first conflict comes latest
+//!   (`plan_maneuver`). Found by the sphere scene: under the single-threat
+//!   rules alone a UAV among hundreds of threats switched to whichever was
+//!   most imminent every step or two and never turned far enough for any
+//!   (`scenes/sphere_1000.ron`: 2 608 collisions, 1 with the plan search).
 //! * Single-threat rules (the paper's law; all of it with `multi_threat`
-//!   off): with no manoeuvre under way the most imminent threat starts one;
+//!   off, else only when no threat has a tangent): with no manoeuvre under way the most imminent threat starts one;
 //!   it is replaced when another threat is predicted whose closest approach
 //!   comes before the current threat's, or whenever another threat is
 //!   predicted while the current one is already handled (its manoeuvre is
@@ -619,7 +620,7 @@ fn guide_core(
             None
         } else if let Some((k, side)) = mt
             .then(|| {
-                clear_plan(
+                plan_maneuver(
                     &state,
                     &threats,
                     bi,
@@ -1055,23 +1056,26 @@ fn plan_holds(
 
 /// The plan under way stands while its target velocity misses every other
 /// predicted threat by this fraction of R_p ([`plan_holds`]); a new plan
-/// must miss every body by R_p itself ([`clear_plan`]). Without the gap,
+/// must miss every body by R_p itself ([`plan_maneuver`]). Without the gap,
 /// two plans each at the edge of the other's threat replaced each other
-/// every step (found by the sphere scene). Measured on the sphere, crossing,
-/// ring and grid scenes (11 runs, see the README): 0.6, 0.8, 0.9 and 1.0
-/// all cut the sphere collisions 2.3–7.5×; 0.8 did best, none broke the
-/// others.
+/// every step (found by the sphere scene). Measured with 1.0 instead (no
+/// gap): `scenes/sphere_1000.ron` 6 collisions instead of 1, and UAVs still
+/// flying at 400 s; one more collision in the 1 000-UAV crossing flows.
 const PLAN_HYSTERESIS: f64 = 0.8;
 
-/// A manoeuvre whose target velocity is clear of every sensed body
-/// (`all`) but its own threat: the first of the tangents of every predicted
-/// threat, the most imminent threat's first, then the others', each in
-/// order of needed change (ties: the more imminent threat, then
-/// [`Side::PRIORITY`]); against another UAV only its reciprocal side
-/// ([`reciprocal_side`]: a pair choosing differently cancels). `None` when
-/// none is clear.
+/// The plan for a new manoeuvre: the first tangent, of any predicted
+/// threat, whose target velocity is clear of every sensed body (`all`) but
+/// its own threat — the most imminent threat's tangents first, then the
+/// others', each in order of needed change (ties: the more imminent threat,
+/// then [`Side::PRIORITY`]); against another UAV that is the most imminent
+/// threat, or that avoids this UAV or is avoided by it, only the side the
+/// pair agrees on ([`pair_side`]: a pair choosing differently cancels). When no tangent is clear, the one whose
+/// first conflict (its time to closest approach) comes latest: falling
+/// back to the single-threat rules there instead left 2 008 collisions in
+/// `scenes/sphere_1000.ron`, against 1 with this rule. `None` only when no
+/// threat has a tangent.
 #[allow(clippy::too_many_arguments)]
-fn clear_plan(
+fn plan_maneuver(
     state: &UavState,
     threats: &[Threat],
     primary: usize,
@@ -1098,7 +1102,12 @@ fn clear_plan(
     let options_of = |k: usize| {
         let t = &threats[k];
         let body = &neighbors[t.index];
-        let only = (body.is_uav && k == primary).then(|| {
+        // (a pair already engaged: the other avoids this UAV, or this UAV
+        // it; free sides there let the lower UAV flip while the higher
+        // followed, and the two stayed cancelling)
+        let engaged = body.intent.is_some_and(|i| i.threat == me)
+            || (g.mode == Mode::Avoiding && g.threat == Some(body.entity));
+        let only = (body.is_uav && (k == primary || engaged)).then(|| {
             pair_side(
                 me,
                 motion,
@@ -1124,15 +1133,34 @@ fn clear_plan(
         .flat_map(options_of)
         .collect();
     rest.sort_by(by_change);
-    first.into_iter().chain(rest).find_map(|(k, _, o)| {
+    // the first clear candidate, else the one whose first conflict (its
+    // closest approach) comes latest
+    let mut latest: Option<(f64, usize, Side)> = None;
+    for (k, _, o) in first.into_iter().chain(rest) {
         let t = &threats[k];
         let body = &neighbors[t.index];
-        let v = target_velocity(&t.geom, &t.check, o.side, body)?;
-        let clear = all.iter().all(|n| {
-            n.entity == body.entity || !conflicts(state, &v, n, uav_radius, inflate, horizon)
-        });
-        clear.then_some((k, o.side))
-    })
+        let Some(v) = target_velocity(&t.geom, &t.check, o.side, body) else {
+            continue;
+        };
+        let first_conflict = all
+            .iter()
+            .filter(|n| n.entity != body.entity)
+            .filter_map(|n| {
+                let los = to_na(n.position) - state.position;
+                let rel = v - to_na(n.velocity);
+                let rp = (n.radius + uav_radius) * inflate;
+                collision_predicted(&los, &rel, rp, horizon)
+                    .then(|| los.dot(&rel) / rel.norm_squared())
+            })
+            .fold(f64::INFINITY, f64::min);
+        if first_conflict == f64::INFINITY {
+            return Some((k, o.side));
+        }
+        if latest.is_none_or(|l| first_conflict > l.0) {
+            latest = Some((first_conflict, k, o.side));
+        }
+    }
+    latest.map(|(_, k, side)| (k, side))
 }
 
 /// The tangent for a new manoeuvre against `threat`: options in order of
