@@ -86,10 +86,34 @@ pub fn fly(uav: &Uav, flight: &mut Flight, g: &mut Guidance, v: glam::DVec3) {
     g.overload = 0.0;
 }
 
+/// With this resource the ORCA system changes each UAV's velocity by at
+/// most its maximum overload × g × dt per step (the PN guidance's limit)
+/// instead of flying ORCA's new velocity at once.
+#[derive(Resource, Debug, Clone, Copy)]
+pub struct OrcaOverloadLimit;
+
+/// `new`, or the velocity one step of the UAV's maximum overload takes
+/// `old` toward it.
+pub fn within_overload(
+    uav: &Uav,
+    cfg: &SimConfig,
+    old: glam::DVec3,
+    new: glam::DVec3,
+) -> glam::DVec3 {
+    let dv = new - old;
+    let max = uav.max_overload * cfg.gravity * cfg.dt;
+    if dv.length() > max {
+        old + dv * (max / dv.length())
+    } else {
+        new
+    }
+}
+
 /// The ORCA system: after the plugin's Guide set, before Actuate.
 pub fn orca_uavs(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
+    limit: Option<Res<OrcaOverloadLimit>>,
     mut q: Query<(
         Entity,
         &Uav,
@@ -113,7 +137,10 @@ pub fn orca_uavs(
                 n.sensed(physics, me, motion.position, cfg.sensing_range)
                     .copied(),
             );
-            let v = orca_velocity(uav, &flight, motion, sensed, cfg, scratch);
+            let mut v = orca_velocity(uav, &flight, motion, sensed, cfg, scratch);
+            if limit.is_some() {
+                v = within_overload(uav, cfg, flight.velocity(), v);
+            }
             fly(uav, &mut flight, &mut g, v);
         },
     );
@@ -147,6 +174,13 @@ pub fn sensed_lists(world: &mut World) -> Vec<AgentInputs> {
             sensed: n.sensed(physics, e, m.position, range).copied().collect(),
         })
         .collect()
+}
+
+/// [`use_orca`] with the velocity change per step held to the UAV's
+/// maximum overload ([`OrcaOverloadLimit`]).
+pub fn use_orca_limited(world: &mut World, schedule: &mut Schedule) {
+    world.insert_resource(OrcaOverloadLimit);
+    use_orca(world, schedule);
 }
 
 /// Switches a world's UAVs from PN to ORCA and adds the ORCA system.

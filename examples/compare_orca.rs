@@ -5,6 +5,9 @@
 //! line, mean time to goal, UAVs that arrived, and the peak overload PN
 //! commanded (ORCA sets velocities directly and has no overload limit; the
 //! largest turn rate it asks for is printed as an overload equivalent).
+//! A third row flies ORCA with its velocity change per step held to the
+//! UAV's maximum overload, the limit PN flies within: whether ORCA's result
+//! comes from turning faster than the airframe can.
 //!
 //! `cargo run --release --example compare_orca -- [N]` (default 1 000 UAVs)
 
@@ -24,15 +27,27 @@ struct Quality {
     steps: usize,
 }
 
-fn fly(kind: common::Kind, n: usize, orca: bool, max_steps: usize) -> Quality {
+/// The avoidance flown.
+#[derive(Clone, Copy, PartialEq)]
+enum Method {
+    Pn,
+    Orca,
+    /// ORCA with the velocity change per step held to the UAV's overload.
+    OrcaLimited,
+}
+
+fn fly(kind: common::Kind, n: usize, method: Method, max_steps: usize) -> Quality {
+    let orca = method != Method::Pn;
     let mut world = World::new();
     let mut schedule = Schedule::default();
     let cfg = common::bench_config();
     let dt = cfg.dt;
     install(&mut world, &mut schedule, cfg).unwrap();
     common::spawn_scene(kind, n, &mut world);
-    if orca {
-        common::use_orca(&mut world, &mut schedule);
+    match method {
+        Method::Pn => {}
+        Method::Orca => common::use_orca(&mut world, &mut schedule),
+        Method::OrcaLimited => common::use_orca_limited(&mut world, &mut schedule),
     }
     let mut q = world.query::<(Entity, &Uav, &Motion)>();
     let uavs: Vec<(Entity, f64)> = q
@@ -107,15 +122,15 @@ fn main() {
     );
     println!("|---|---|---|---|---|---|---|---|---|");
     for kind in [common::Kind::Crossing, common::Kind::Sphere] {
-        for orca in [false, true] {
-            let q = fly(kind, n, orca, 8_000);
+        for method in [Method::Pn, Method::Orca, Method::OrcaLimited] {
+            let q = fly(kind, n, method, 8_000);
             println!(
                 "| {} {n} | {} | {} | {:.3} | {:.2} % | {:.1} | {} / {n} | {:.2} | {} |",
                 kind.name(),
-                if orca {
-                    "ORCA (dodgy_3d)"
-                } else {
-                    "PN (pn-avoid)"
+                match method {
+                    Method::Pn => "PN (pn-avoid)",
+                    Method::Orca => "ORCA (dodgy_3d)",
+                    Method::OrcaLimited => "ORCA, overload-limited",
                 },
                 q.collisions,
                 q.min_clearance,
