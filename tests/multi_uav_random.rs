@@ -1,17 +1,18 @@
 //! Random multi-UAV scenes: two grid blocks crossing at a random angle
 //! through random moving obstacles (seeds 1–4), and the 1 000-UAV crossing
 //! flows with the two seeds that collided before the first-step obstacle
-//! velocity fix (2 and 6; now seed 2 has one collision, seed 6 none). Collisions are
+//! velocity fix (2 and 6; seed 2 kept one until the plan against every
+//! threat, `SimConfig::multi_threat`; both have none now). Collisions are
 //! counted and printed per seed, not asserted away: with several agents the
 //! PN law is a heuristic (README, "Guarantees and limits"). What the test
 //! does assert: the verifier's count, the summary and the encounters agree;
 //! every collision is a negative surface gap; no state is NaN.
 //!
-//! Investigated: the crossing-flow collisions are each one UAV between two
-//! obstacles close together: it avoids the more imminent one along a
-//! tangent that leads into the other, which it then meets inside its
-//! completion-time horizon (outside the law's guarantee, which is for one
-//! threat seen early enough). The grid scenes have none.
+//! Investigated: the crossing-flow collisions were each one UAV between two
+//! obstacles close together: under the one-threat law it avoided the more
+//! imminent one along a tangent that led into the other, which it then met
+//! inside its completion-time horizon. The plan search picks a tangent
+//! clear of both. The grid scenes have none.
 
 use pn_avoid::sim::scenarios::SplitMix64;
 
