@@ -26,6 +26,11 @@ const REL_TOL: f64 = 1e-6;
 /// as functions of time.
 trait Traj {
     fn at(&self, t: f64) -> (UavState, ObstacleState);
+    /// The trajectory's own time scale, s (a turn's 1/|ω|): the finite
+    /// difference step must resolve it as well as the encounter's.
+    fn time_scale(&self) -> f64 {
+        f64::INFINITY
+    }
 }
 
 /// Constant velocities.
@@ -57,6 +62,10 @@ struct Helix {
 }
 
 impl Traj for Helix {
+    fn time_scale(&self) -> f64 {
+        1.0 / self.omega.abs()
+    }
+
     fn at(&self, t: f64) -> (UavState, ObstacleState) {
         let rad = self.s / self.omega;
         let a = self.psi0 + self.omega * t;
@@ -79,60 +88,79 @@ fn geom_at(tr: &dyn Traj, t: f64, rp: f64) -> PlaneDecomposition {
 }
 
 /// Central difference with one Richardson extrapolation:
-/// `(4 D(h/2) − D(h)) / 3`, truncation error O(h⁴).
+/// `(4 D(h/2) − D(h)) / 3`, truncation error O(h⁴); and what it can
+/// resolve: 64 ε max|f| / h, the rounding of the differenced values (a
+/// rate that is nearly zero is compared with that, not with itself: CI
+/// found θ̇ = −2.7e-8 rad/s off by 1.4e-13, its rounding).
 fn central(
     tr: &dyn Traj,
     rp: f64,
     h: f64,
     f: &dyn Fn(&PlaneDecomposition) -> f64,
     wrap: bool,
-) -> f64 {
-    let d = |h: f64| {
-        let d = f(&geom_at(tr, h, rp)) - f(&geom_at(tr, -h, rp));
+) -> (f64, f64) {
+    let mut fmax = 0.0f64;
+    let mut d = |h: f64| {
+        let (a, b) = (f(&geom_at(tr, h, rp)), f(&geom_at(tr, -h, rp)));
+        fmax = fmax.max(a.abs()).max(b.abs());
+        let d = a - b;
         (if wrap { wrap_angle(d) } else { d }) / (2.0 * h)
     };
-    (4.0 * d(0.5 * h) - d(h)) / 3.0
+    let (half, full) = (d(0.5 * h), d(h));
+    ((4.0 * half - full) / 3.0, 64.0 * f64::EPSILON * fmax / h)
 }
 
 fn close(fd: f64, an: f64, what: &str) -> Result<(), TestCaseError> {
+    close_within(fd, an, 1e-13, what)
+}
+
+fn close_within(fd: f64, an: f64, floor: f64, what: &str) -> Result<(), TestCaseError> {
     let err = (fd - an).abs();
     prop_assert!(
-        err <= REL_TOL * an.abs() + 1e-13,
-        "{what}: finite difference {fd:e} vs analytic {an:e} (rel {:e})",
+        err <= REL_TOL * an.abs() + floor,
+        "{what}: finite difference {fd:e} vs analytic {an:e} (rel {:e}, floor {floor:e})",
         err / an.abs()
     );
     Ok(())
 }
 
+/// [`close_within`] a finite difference and what it can resolve.
+fn close_fd((fd, floor): (f64, f64), an: f64, what: &str) -> Result<(), TestCaseError> {
+    close_within(fd, an, floor.max(1e-13), what)
+}
+
 fn check_all(tr: &dyn Traj, rp: f64) -> Result<(), TestCaseError> {
     let g = geom_at(tr, 0.0, rp);
-    let h = 1e-4 * g.rho / g.rel_speed;
+    // 1e-4 of the encounter's time scale ρ/v_rel, and 1e-2 of a turn's:
+    // with the first alone a turning UAV's fifth derivative left 4e-11 rad/s
+    // of truncation in a θ̇ of 5e-6 rad/s (found by CI)
+    let h = (1e-4 * g.rho / g.rel_speed).min(1e-2 * tr.time_scale());
     for side in [Side::Left, Side::Right] {
         let an = avoidance_vector_rate_horizontal(&g, side).unwrap();
         let fd = central(tr, rp, h, &|g| tangent_angle(g, side).unwrap(), true);
-        close(fd, an, &format!("eq (10) θ̇ {side:?}"))?;
+        close_fd(fd, an, &format!("eq (10) θ̇ {side:?}"))?;
     }
     for side in [Side::Up, Side::Down] {
         let an = avoidance_vector_rate_vertical(&g, side).unwrap();
         let fd = central(tr, rp, h, &|g| tangent_angle(g, side).unwrap(), false);
-        close(fd, an, &format!("eq (17 corr.) θ̇ {side:?}"))?;
+        close_fd(fd, an, &format!("eq (17 corr.) θ̇ {side:?}"))?;
     }
-    close(
+    close_fd(
         central(tr, rp, h, &|g| g.rho, false),
         range_rate(&g),
         "eq (18 corr.) ρ̇",
     )?;
-    close(
+    close_fd(
         central(tr, rp, h, &|g| g.r, false),
         horizontal_range_rate(&g).unwrap(),
         "eq (19) ṙ",
     )?;
-    close(
+    close_fd(
         central(tr, rp, h, &|g| g.sigma1, true),
         los_rate_horizontal(&g).unwrap(),
         "σ̇1",
     )?;
-    close(
+    close_fd(
         central(tr, rp, h, &|g| g.sigma2, false),
         los_rate_vertical(&g).unwrap(),
         "σ̇2",
