@@ -1012,12 +1012,23 @@ fn conflicts(
     inflate: f64,
     horizon: f64,
 ) -> bool {
-    collision_predicted(
-        &(to_na(body.position) - state.position),
-        &(velocity - to_na(body.velocity)),
-        (body.radius + uav_radius) * inflate,
-        horizon,
-    )
+    conflict_time(state, velocity, body, uav_radius, inflate, horizon).is_some()
+}
+
+/// The time to closest approach (s) when flying `velocity` puts the UAV on
+/// collision course with `body` ([`conflicts`]), else `None`.
+fn conflict_time(
+    state: &UavState,
+    velocity: &Vector3<f64>,
+    body: &Neighbor,
+    uav_radius: f64,
+    inflate: f64,
+    horizon: f64,
+) -> Option<f64> {
+    let los = to_na(body.position) - state.position;
+    let rel = velocity - to_na(body.velocity);
+    collision_predicted(&los, &rel, (body.radius + uav_radius) * inflate, horizon)
+        .then(|| los.dot(&rel) / rel.norm_squared())
 }
 
 /// The manoeuvre under way, still turning toward its tangent, stands: its
@@ -1145,13 +1156,7 @@ fn plan_maneuver(
         let first_conflict = all
             .iter()
             .filter(|n| n.entity != body.entity)
-            .filter_map(|n| {
-                let los = to_na(n.position) - state.position;
-                let rel = v - to_na(n.velocity);
-                let rp = (n.radius + uav_radius) * inflate;
-                collision_predicted(&los, &rel, rp, horizon)
-                    .then(|| los.dot(&rel) / rel.norm_squared())
-            })
+            .filter_map(|n| conflict_time(state, &v, n, uav_radius, inflate, horizon))
             .fold(f64::INFINITY, f64::min);
         if first_conflict == f64::INFINITY {
             return Some((k, o.side));
@@ -1195,12 +1200,7 @@ fn choose_side(
         let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
         let conflict = neighbors.iter().any(|n| {
             n.entity != threat_body.entity
-                && collision_predicted(
-                    &(to_na(n.position) - state.position),
-                    &(v_uav - to_na(n.velocity)),
-                    (n.radius + uav_radius) * inflate,
-                    horizon,
-                )
+                && conflicts(state, &v_uav, n, uav_radius, inflate, horizon)
         });
         if !conflict {
             return opt.side;
