@@ -1070,8 +1070,10 @@ fn plan_holds(
 /// must miss every body by R_p itself ([`plan_maneuver`]). Without the gap,
 /// two plans each at the edge of the other's threat replaced each other
 /// every step (found by the sphere scene). Measured with 1.0 instead (no
-/// gap): `scenes/sphere_1000.ron` 6 collisions instead of 1, and UAVs still
-/// flying at 400 s; one more collision in the 1 000-UAV crossing flows.
+/// gap), before the engaged-pair rule of [`plan_maneuver`]: 6 collisions
+/// instead of 1 in `scenes/sphere_1000.ron`, UAVs still flying at 400 s.
+/// With the final rules the gap is about neutral: 1.0 gives 5 collisions
+/// instead of 7 there, and 1 instead of 0 in the 1 000-UAV crossing flows.
 const PLAN_HYSTERESIS: f64 = 0.8;
 
 /// The plan for a new manoeuvre: the first tangent, of any predicted
