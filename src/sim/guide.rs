@@ -1002,21 +1002,8 @@ fn target_velocity(
         .map(|o| turned_rel_velocity(geom, side, o.target) + to_na(threat.velocity))
 }
 
-/// Would flying `velocity` put the UAV on collision course (cone and
-/// horizon) with `body`?
-fn conflicts(
-    state: &UavState,
-    velocity: &Vector3<f64>,
-    body: &Neighbor,
-    uav_radius: f64,
-    inflate: f64,
-    horizon: f64,
-) -> bool {
-    conflict_time(state, velocity, body, uav_radius, inflate, horizon).is_some()
-}
-
 /// The time to closest approach (s) when flying `velocity` puts the UAV on
-/// collision course with `body` ([`conflicts`]), else `None`.
+/// collision course (cone and horizon) with `body`, else `None`.
 fn conflict_time(
     state: &UavState,
     velocity: &Vector3<f64>,
@@ -1054,7 +1041,7 @@ fn plan_holds(
     };
     threats.iter().all(|t| {
         t.index == *ci
-            || !conflicts(
+            || conflict_time(
                 state,
                 &v,
                 &neighbors[t.index],
@@ -1062,6 +1049,7 @@ fn plan_holds(
                 inflate * PLAN_HYSTERESIS,
                 horizon,
             )
+            .is_none()
     })
 }
 
@@ -1202,7 +1190,7 @@ fn choose_side(
         let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
         let conflict = neighbors.iter().any(|n| {
             n.entity != threat_body.entity
-                && conflicts(state, &v_uav, n, uav_radius, inflate, horizon)
+                && conflict_time(state, &v_uav, n, uav_radius, inflate, horizon).is_some()
         });
         if !conflict {
             return opt.side;
