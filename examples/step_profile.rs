@@ -3,10 +3,11 @@
 //! Actuate, Step, Writeback, Record) per step and per UAV-step: the median
 //! over windows of `sense_every` consecutive steps of each window's mean.
 //!
-//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--sense-every K] [--warmup K]`
+//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--sense-every K] [--warmup K] [--per-step K]`
 //!
 //! The scenes are the benchmarks' (`benches/common.rs`), warmed up for K
-//! steps (default 100).
+//! steps (default 100). `--per-step K` also prints each set's time in each
+//! of the first K measured steps.
 
 use std::time::Instant;
 
@@ -111,6 +112,25 @@ fn main() {
         means.sort_by(f64::total_cmp);
         means[means.len() / 2]
     };
+    // each set's time in each of the first K steps (the schedule's bursts)
+    if let Some(k) = args
+        .iter()
+        .position(|a| a == "--per-step")
+        .and_then(|i| args.get(i + 1)?.parse::<usize>().ok())
+    {
+        for (s, v) in sets.iter().zip(&per_set) {
+            let ns: Vec<String> = v
+                .iter()
+                .take(k)
+                .map(|x| format!("{:.0}", x * 1e9 / n as f64))
+                .collect();
+            println!(
+                "  {:<10} ns/UAV per step: {}",
+                format!("{s:?}"),
+                ns.join(" ")
+            );
+        }
+    }
     let t = median(&mut total);
     println!(
         "{kind}, {n} UAVs, {}{}, verifier {}: median step (mean of {window}) {:.3} ms = {:.3} µs per UAV-step",

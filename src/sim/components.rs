@@ -270,15 +270,15 @@ pub struct Intent {
 #[derive(Component, Debug, Clone, PartialEq, Default)]
 pub struct Neighbors {
     pub(crate) cands: Vec<Candidate>,
-    /// Steps since the query.
-    pub(crate) age: u32,
     /// [`super::Physics`]'s insertion count at the query.
     pub(crate) generation: u64,
     /// Every body is a candidate ([`super::Sensing::AllPairs`]).
     pub(crate) all_pairs: bool,
     /// [`super::Physics`]'s acceleration epoch the schedule belongs to.
     pub(crate) epoch: u64,
-    /// The step of the last BVH query: candidates' due steps count from it.
+    /// The step of the last BVH query (the next is due
+    /// [`super::SimConfig::sense_every`] steps later): candidates' due
+    /// steps count from it.
     pub(crate) base: u64,
 }
 
