@@ -432,6 +432,9 @@ pub fn guide_uavs(
                     c.due = now.saturating_add(1 + skip);
                 }
             }
+            if eval.is_empty() && at_rest(uav, motion, v_uav, &g, cfg) {
+                return;
+            }
             skips.clear();
             skips.resize(eval.len(), 0);
             let mut sensed = AllSensed::Lazy {
@@ -620,10 +623,7 @@ fn guide_core(
     if g.mode == Mode::Arrived {
         return;
     }
-    // reached: the goal is within the tolerance of this step's path
-    if let Some(goal) = uav.goal
-        && segment_distance(motion.position, v_uav * cfg.dt, goal) <= cfg.goal_tolerance
-    {
+    if goal_reached(uav, motion, v_uav, cfg) {
         end_maneuver(g);
         g.mode = Mode::Arrived;
         g.events.push(SimEventKind::GoalReached);
@@ -893,13 +893,7 @@ fn guide_core(
 
     // No manoeuvre: turn toward the goal, or hold course.
     if let Some(goal) = uav.goal {
-        // cruising straight at the goal (within 1e-9 rad): nothing to turn
-        let d = goal - motion.position;
-        if g.mode == Mode::Cruise
-            && v_uav.dot(d) > 0.0
-            && v_uav.cross(d).length_squared()
-                <= 1e-18 * v_uav.length_squared() * d.length_squared()
-        {
+        if g.mode == Mode::Cruise && straight_at(goal, motion, v_uav) {
             return;
         }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
@@ -954,6 +948,41 @@ fn turn_is_unsafe(
         collision_predicted(&los, &(next - w), rp, cfg.horizon)
             && !collision_predicted(&los, &(now - w), rp, cfg.horizon)
     })
+}
+
+/// The goal is within the tolerance of this step's path.
+fn goal_reached(uav: &Uav, motion: &Motion, v_uav: DVec3, cfg: &SimConfig) -> bool {
+    uav.goal.is_some_and(|goal| {
+        segment_distance(motion.position, v_uav * cfg.dt, goal) <= cfg.goal_tolerance
+    })
+}
+
+/// Flying straight at `goal` (within 1e-9 rad): nothing to turn.
+fn straight_at(goal: DVec3, motion: &Motion, v_uav: DVec3) -> bool {
+    let d = goal - motion.position;
+    v_uav.dot(d) > 0.0
+        && v_uav.cross(d).length_squared() <= 1e-18 * v_uav.length_squared() * d.length_squared()
+}
+
+/// A cruising UAV with nothing to read this step and flying straight at
+/// its goal: [`guide_core`] would change nothing (no threat, no turn, its
+/// command and state already at rest), so it is skipped. Most UAV-steps
+/// of an uncrowded scene (the 10 000-UAV sphere: about 40 % of the
+/// guidance's instructions, against a full pass).
+fn at_rest(uav: &Uav, motion: &Motion, v_uav: DVec3, g: &Guidance, cfg: &SimConfig) -> bool {
+    g.mode == Mode::Cruise
+        && g.threat.is_none()
+        && g.rates == Default::default()
+        && g.overload == 0.0
+        && !g.saturated
+        && g.theta.is_none()
+        && g.eta.is_none()
+        && g.status.is_none()
+        && g.error.is_none()
+        && uav
+            .goal
+            .is_some_and(|goal| straight_at(goal, motion, v_uav))
+        && !goal_reached(uav, motion, v_uav, cfg)
 }
 
 /// Distance from `point` to the segment from `start` along `step`.
