@@ -32,7 +32,8 @@
 //!    despawned ones and for UAVs that reached their goal.
 //! 2. `Sense`: each UAV's [`Neighbors`] candidates from rapier's broad-phase
 //!    BVH, queried every [`SimConfig::sense_every`] steps with a
-//!    speed-bounded reach. Never an all-pairs loop.
+//!    speed-bounded reach, one descent per group of nearby UAVs (in
+//!    parallel; [`guide::sense_neighbors`]). Never an all-pairs loop.
 //! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), the bodies within
 //!    [`SimConfig::sensing_range`] among its candidates (read in place,
 //!    [`Neighbors::sensed`]), threat selection, the cone check and the PN
