@@ -199,9 +199,13 @@ pub fn sense_neighbors(
                         (mins - p.position).max(DVec3::ZERO) + (p.position - maxs).max(DVec3::ZERO);
                     d.length_squared() <= r2
                 };
+                // (a leaf beyond the table is no body of the plugin's: a
+                // collider added to the rapier world from outside)
                 if p.keep {
                     for c in &p.cands {
-                        old[c.leaf as usize] = p.base + u64::from(c.due);
+                        if let Some(o) = old.get_mut(c.leaf as usize) {
+                            *o = p.base + u64::from(c.due);
+                        }
                     }
                 }
                 fresh.clear();
@@ -212,8 +216,8 @@ pub fn sense_neighbors(
                         .map(|&(leaf, _, _)| Candidate {
                             // (0: due now)
                             due: if p.keep {
-                                old[leaf as usize]
-                                    .saturating_sub(step)
+                                old.get(leaf as usize)
+                                    .map_or(0, |o| o.saturating_sub(step))
                                     .min(u64::from(u32::MAX)) as u32
                             } else {
                                 0
@@ -223,7 +227,9 @@ pub fn sense_neighbors(
                 );
                 if p.keep {
                     for c in &p.cands {
-                        old[c.leaf as usize] = 0;
+                        if let Some(o) = old.get_mut(c.leaf as usize) {
+                            *o = 0;
+                        }
                     }
                 }
                 // in place while it fits (and fills more than a quarter),
@@ -1438,5 +1444,45 @@ mod tests {
             "{uavs} UAVs, {leaves} leaves"
         );
         assert_eq!(world.resource::<SimClock>().step, 23);
+    }
+
+    /// A collider added to the rapier world from outside (no body of the
+    /// plugin's, beyond its sensing table) is found by the BVH search and
+    /// skipped, through searches that carry the schedule over.
+    #[test]
+    fn foreign_colliders_are_skipped() {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        install(&mut world, &mut schedule, SimConfig::default()).unwrap();
+        CrossingFlows {
+            uavs: 40,
+            obstacles: 4,
+            block: 600.0,
+            ..Default::default()
+        }
+        .spawn(&mut world);
+        schedule.run(&mut world);
+        let p = {
+            let mut q = world.query::<(&Motion, &Uav)>();
+            q.iter(&world).next().unwrap().0.position
+        };
+        let mut physics = world.resource_mut::<Physics>();
+        let slot = physics
+            .world
+            .insert_collider(ColliderBuilder::ball(3.0).translation(p), None);
+        assert!(Physics::slot(slot) >= physics.table.len());
+        for _ in 0..25 {
+            schedule.run(&mut world);
+        }
+        let mut q = world.query::<&Neighbors>();
+        let found = q
+            .iter(&world)
+            .filter(|nb| {
+                nb.cands
+                    .iter()
+                    .any(|c| c.leaf as usize == Physics::slot(slot))
+            })
+            .count();
+        assert!(found > 0, "the foreign collider is a candidate of some UAV");
     }
 }
