@@ -96,9 +96,10 @@ use crate::guidance::{
 /// (depth-first) order, as a descent of its own (a leaf within reach of
 /// the UAV has every ancestor within reach too), for a fraction of the
 /// node visits. In the 10 000-UAV crossing a search cost 2.3 µs per UAV
-/// with a descent each, 1.0 µs in groups (0.23 against 0.10 µs per
-/// UAV-step); the summaries of the scenes are byte-identical. The result
-/// does not depend on the grouping, so groups run in parallel.
+/// with a descent each, 1.1–1.5 µs in groups (Sense 0.23 against
+/// 0.11–0.15 µs per UAV-step, BENCHMARKS.md); the summaries of the scenes
+/// are byte-identical. The result does not depend on the grouping, so
+/// groups run in parallel.
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
