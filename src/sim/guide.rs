@@ -107,15 +107,10 @@ pub fn sense_neighbors(
     mut pending: Local<Vec<Pending>>,
     mut q: Query<(&PhysicsHandle, &Motion, &Guidance, &mut Neighbors), With<Uav>>,
 ) {
-    let range = cfg.sensing_range;
     let physics = &*physics;
     let bvh = physics.world.query_pipeline().bvh;
     let every = cfg.sense_every.max(1);
-    let reach = if every > 1 {
-        range + 1.25 * 2.0 * physics.max_speed * every as f64 * cfg.dt + 1.0
-    } else {
-        range
-    };
+    let reach = sense_reach(&cfg, physics.max_speed);
     let all_pairs = cfg.sensing == super::Sensing::AllPairs;
     let step = clock.step;
     // the UAVs due for a search, their candidate lists taken out
@@ -271,6 +266,18 @@ pub fn sense_neighbors(
     // above, the next new list would take the hole, away from its
     // neighbours)
     pending.clear();
+}
+
+/// How far a BVH search reaches ([`SimConfig::sense_every`]): the sensing
+/// range, plus what two bodies at `max_speed` (with the schedule's 1.25
+/// margin) close until the next search, plus 1 m.
+fn sense_reach(cfg: &SimConfig, max_speed: f64) -> f64 {
+    let every = cfg.sense_every.max(1);
+    if every > 1 {
+        cfg.sensing_range + 1.25 * 2.0 * max_speed * f64::from(every) * cfg.dt + 1.0
+    } else {
+        cfg.sensing_range
+    }
 }
 
 /// UAVs per BVH descent in [`sense_neighbors`].
@@ -1391,20 +1398,26 @@ mod tests {
     use crate::sim::scenarios::CrossingFlows;
     use crate::sim::{SimClock, SimConfig, install};
 
-    /// The grouped search finds, for every UAV, exactly the leaves (and in
-    /// the same order) that a descent of its own finds.
-    #[test]
-    fn grouped_search_matches_one_descent_per_uav() {
+    /// A crossing-flow scene installed with the default configuration.
+    fn crossing(uavs: usize, obstacles: usize, block: f64) -> (World, Schedule) {
         let mut world = World::new();
         let mut schedule = Schedule::default();
         install(&mut world, &mut schedule, SimConfig::default()).unwrap();
         CrossingFlows {
-            uavs: 700,
-            obstacles: 70,
-            block: 2000.0,
+            uavs,
+            obstacles,
+            block,
             ..Default::default()
         }
         .spawn(&mut world);
+        (world, schedule)
+    }
+
+    /// The grouped search finds, for every UAV, exactly the leaves (and in
+    /// the same order) that a descent of its own finds.
+    #[test]
+    fn grouped_search_matches_one_descent_per_uav() {
+        let (mut world, mut schedule) = crossing(700, 70, 2000.0);
         for _ in 0..23 {
             schedule.run(&mut world);
         }
@@ -1416,9 +1429,7 @@ mod tests {
         let cfg = world.resource::<SimConfig>().clone();
         let mut q = world.query::<(&PhysicsHandle, &Motion, &Guidance, &Neighbors)>();
         let physics = world.resource::<Physics>();
-        let reach = cfg.sensing_range
-            + 1.25 * 2.0 * physics.max_speed * f64::from(cfg.sense_every) * cfg.dt
-            + 1.0;
+        let reach = sense_reach(&cfg, physics.max_speed);
         let bvh = physics.world.query_pipeline().bvh;
         let (mut uavs, mut leaves) = (0, 0);
         for (h, m, g, nb) in q.iter(&world) {
@@ -1452,16 +1463,7 @@ mod tests {
     /// skipped, through searches that carry the schedule over.
     #[test]
     fn foreign_colliders_are_skipped() {
-        let mut world = World::new();
-        let mut schedule = Schedule::default();
-        install(&mut world, &mut schedule, SimConfig::default()).unwrap();
-        CrossingFlows {
-            uavs: 40,
-            obstacles: 4,
-            block: 600.0,
-            ..Default::default()
-        }
-        .spawn(&mut world);
+        let (mut world, mut schedule) = crossing(40, 4, 600.0);
         schedule.run(&mut world);
         let p = {
             let mut q = world.query::<(&Motion, &Uav)>();
