@@ -280,6 +280,13 @@ pub struct Neighbors {
     /// [`super::SimConfig::sense_every`] steps later): candidates' due
     /// steps count from it.
     pub(crate) base: u64,
+    /// The UAV's velocity at its last guidance, m/s: a different one now
+    /// means it accelerated since.
+    pub(crate) velocity: DVec3,
+    /// Some certificate was issued assuming the UAV itself keeps its
+    /// velocity (it had not accelerated since the step before); the first
+    /// change of its velocity voids them all.
+    pub(crate) still: bool,
 }
 
 impl Neighbors {

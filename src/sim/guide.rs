@@ -336,12 +336,18 @@ pub struct Pending {
 /// thread count.
 ///
 /// **Time-to-threat schedule.** A neighbour the cheap cone test clears gets
-/// a certificate ([`crate::guidance::cone::collision_impossible_within`]) for the longest of 1, 2,
-/// 4, 8 or 16 steps in which no motion within the acceleration bound
-/// (per body 1.25 × the largest UAV's normal overload × g, so twice that
-/// between two bodies) can make it a predicted threat, and it is not read
-/// again until then; a candidate beyond the sensing range is not read
-/// until it could be within it. (The overload limits only the normal part
+/// a certificate ([`crate::guidance::cone::collision_impossible_within`])
+/// for the longest of 1, 2, 4, …, 64 steps ([`WINDOWS`]) in which no motion
+/// within the acceleration bound can make it a predicted threat, and it is
+/// not read again until then; a candidate beyond the sensing range is not
+/// read until it could be within it. The bound is per body 1.25 × the
+/// largest UAV's normal overload × g; between two bodies twice that, or
+/// once while the UAV itself keeps its velocity: a UAV whose velocity did
+/// not change since its last guidance (bit for bit: a cruising UAV's)
+/// certifies against the neighbour's acceleration alone, and the first
+/// step its velocity differs voids those certificates (in the 10 000-UAV
+/// crossing, 95 % of the UAVs cruise, and their certificates last about
+/// twice as long). (The overload limits only the normal part
 /// of a command; a saturated PN command can also change the speed, which
 /// took the total 0.1–0.6 % beyond the normal limit in the crossing flows —
 /// hence the 1.25.) `Writeback` checks every
@@ -374,7 +380,6 @@ pub fn guide_uavs(
     let physics = &*physics;
     let step = clock.step;
     let epoch = physics.accel_epoch;
-    let rel_accel = 2.0 * physics.accel_bound;
     let actuated = actuated.map(|a| a.0);
     let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
     q.par_iter_mut().for_each_init(
@@ -411,12 +416,24 @@ pub fn guide_uavs(
             // certificates are void after a jolt, a new configuration, or a
             // flight state changed from outside the plugin
             let own_jolt = (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
-            if nb.epoch != epoch || cfg_changed || own_jolt {
+            // and those that assumed the UAV keeps its velocity, once it
+            // changed (bit for bit: the actuation keeps a cruising UAV's)
+            let moved = v_uav != nb.velocity;
+            if nb.epoch != epoch || cfg_changed || own_jolt || (moved && nb.still) {
                 for c in &mut nb.cands {
                     c.due = 0;
                 }
                 nb.epoch = epoch;
             }
+            // the bound on the relative acceleration: the neighbour's alone
+            // while the UAV keeps its velocity, both bodies' otherwise
+            let rel_accel = if moved {
+                2.0 * physics.accel_bound
+            } else {
+                physics.accel_bound
+            };
+            nb.velocity = v_uav;
+            nb.still = !moved;
             slots.clear();
             let range = cfg.sensing_range;
             // steps since the candidates' base (below 2^32: the list is
@@ -531,8 +548,11 @@ impl AllSensed<'_> {
     }
 }
 
-/// The number of whole steps (0, 1, 2, 4, 8 or 16) for which the pair is
-/// certainly no predicted threat ([`ThreatFreeWindow`]).
+/// The certificate lengths tried, in steps.
+const WINDOWS: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
+
+/// The number of whole steps (0 or one of [`WINDOWS`]) for which the
+/// pair is certainly no predicted threat ([`ThreatFreeWindow`]).
 fn certified_steps(
     los: &Vector3<f64>,
     rel_velocity: &Vector3<f64>,
@@ -545,20 +565,16 @@ fn certified_steps(
     longest_window(|k| w.holds(f64::from(k) * dt))
 }
 
-/// The longest of 16, 8, 4, 2 and 1 steps for which `holds` (a test that,
-/// true for a window, is true for every shorter one) is true, or 0: 16 at
-/// once for most (far) bodies, else a binary search.
+/// The longest of [`WINDOWS`] for which `holds` (a test that, true for a
+/// window, is true for every shorter one) is true, or 0: a search that
+/// tries 32 steps first (two tests for most bodies).
 fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
-    if holds(16) {
-        16
-    } else if holds(4) {
-        if holds(8) { 8 } else { 4 }
-    } else if holds(2) {
-        2
-    } else if holds(1) {
-        1
+    // the first of WINDOWS[from..=to] that holds, from the longest
+    let first = |from: usize, to: usize| (from..=to).rev().map(|i| WINDOWS[i]).find(|&w| holds(w));
+    if holds(WINDOWS[5]) {
+        first(6, 6).unwrap_or(WINDOWS[5])
     } else {
-        0
+        first(0, 4).unwrap_or(0)
     }
 }
 
@@ -1398,6 +1414,30 @@ mod tests {
     use crate::sim::scenarios::CrossingFlows;
     use crate::sim::{SimClock, SimConfig, install};
 
+    /// Sends every UAV to a goal 5 km to its left: a turn at its overload
+    /// limit from straight flight.
+    fn send_left(world: &mut World) {
+        let mut q = world.query::<(&mut Uav, &Flight, &Motion)>();
+        for (mut u, f, m) in q.iter_mut(world) {
+            let left = f.heading + std::f64::consts::FRAC_PI_2;
+            u.goal = Some(m.position + 5_000.0 * DVec3::new(left.cos(), left.sin(), 0.0));
+        }
+    }
+
+    /// The window search finds the longest of [`WINDOWS`] that holds, for
+    /// every threshold.
+    #[test]
+    fn longest_window_is_the_longest_that_holds() {
+        for limit in 0..100 {
+            let expect = WINDOWS.iter().copied().filter(|&w| w <= limit).max();
+            assert_eq!(
+                longest_window(|k| k <= limit),
+                expect.unwrap_or(0),
+                "{limit}"
+            );
+        }
+    }
+
     /// A crossing-flow scene installed with the default configuration.
     fn crossing(uavs: usize, obstacles: usize, block: f64) -> (World, Schedule) {
         let mut world = World::new();
@@ -1411,6 +1451,139 @@ mod tests {
         }
         .spawn(&mut world);
         (world, schedule)
+    }
+
+    /// Every certificate the schedule holds is sound: right after the
+    /// guidance, no candidate within the sensing range that is certified
+    /// beyond the next step (other than the current threat) is a predicted
+    /// threat in the state the guidance saw — in crossing traffic where
+    /// every 40 steps each UAV is sent to a goal 90° to its left, so that
+    /// it turns at its overload limit from straight flight (which must void
+    /// the certificates that assumed it keeps its velocity).
+    #[test]
+    fn no_certified_candidate_is_a_predicted_threat() {
+        #[derive(Resource, Default)]
+        struct Checked(u64, u64);
+        fn check(
+            physics: Res<Physics>,
+            cfg: Res<SimConfig>,
+            clock: Res<SimClock>,
+            mut checked: ResMut<Checked>,
+            q: Query<(Entity, &Uav, &Motion, &Neighbors, &Guidance)>,
+        ) {
+            for (me, uav, m, nb, g) in &q {
+                if g.mode == Mode::Arrived {
+                    continue;
+                }
+                let now = clock.step - nb.base;
+                for c in &nb.cands {
+                    let Some(n) = physics.sensed(c.leaf) else {
+                        continue;
+                    };
+                    let los = n.position - m.position;
+                    // (due next step: evaluated now, threat or not, or
+                    // at the end of a certificate)
+                    if u64::from(c.due) <= now + 1
+                        || n.entity == me
+                        || g.threat == Some(n.entity)
+                        || los.length_squared() > cfg.sensing_range * cfg.sensing_range
+                    {
+                        continue;
+                    }
+                    let rp = (n.radius + uav.radius) * (1.0 + cfg.margin);
+                    let rel = m.velocity - n.velocity;
+                    assert!(
+                        los.length_squared() > rp * rp
+                            && !collision_predicted(&to_na(los), &to_na(rel), rp, cfg.horizon),
+                        "step {}: {me} certified {n:?} until {} but it is a threat",
+                        clock.step,
+                        nb.base + u64::from(c.due)
+                    );
+                    checked.0 += 1;
+                }
+                checked.1 += u64::from(nb.still);
+            }
+        }
+        let (mut world, mut schedule) = crossing(300, 30, 1500.0);
+        world.init_resource::<Checked>();
+        schedule.add_systems(
+            check
+                .after(crate::sim::SimSystems::Guide)
+                .before(crate::sim::SimSystems::Actuate),
+        );
+        for step in 0..400 {
+            if step % 40 == 20 {
+                send_left(&mut world);
+            }
+            schedule.run(&mut world);
+        }
+        let c = world.resource::<Checked>();
+        // (certificates checked, and UAV-steps holding certificates that
+        // assume the UAV keeps its velocity)
+        println!(
+            "checked {} certificates, {} UAV-steps holding still ones",
+            c.0, c.1
+        );
+        assert!(c.0 > 1_000_000 && c.1 > 10_000, "{} {}", c.0, c.1);
+    }
+
+    /// A UAV that holds certificates assuming it keeps its velocity re-reads
+    /// every candidate the first step its velocity changed: right after
+    /// that step's guidance every due step is fresh (the step after a
+    /// window of 0 or one of [`WINDOWS`] steps from now), none left over
+    /// from before.
+    #[test]
+    fn a_uav_that_starts_turning_rereads_every_candidate() {
+        #[derive(Resource, Default)]
+        struct Before(std::collections::HashMap<Entity, (DVec3, bool)>, u64);
+        fn before(mut b: ResMut<Before>, q: Query<(Entity, &Neighbors)>) {
+            b.0 = q
+                .iter()
+                .map(|(e, nb)| (e, (nb.velocity, nb.still)))
+                .collect();
+        }
+        fn after(
+            mut b: ResMut<Before>,
+            clock: Res<SimClock>,
+            q: Query<(Entity, &Motion, &Neighbors, &Guidance)>,
+        ) {
+            for (e, m, nb, g) in &q {
+                let Some(&(v, still)) = b.0.get(&e) else {
+                    continue;
+                };
+                if !still || v == m.velocity || g.mode == Mode::Arrived {
+                    continue;
+                }
+                let now = clock.step - nb.base;
+                for c in nb.cands.iter().filter(|c| c.due != u32::MAX) {
+                    let w = u64::from(c.due) - (now + 1);
+                    assert!(
+                        w == 0 || WINDOWS.contains(&(w as u32)),
+                        "step {}: {e} kept a due step from before its turn",
+                        clock.step
+                    );
+                }
+                b.1 += 1;
+            }
+        }
+        let (mut world, mut schedule) = crossing(300, 30, 1500.0);
+        world.init_resource::<Before>();
+        schedule.add_systems((
+            before
+                .after(crate::sim::SimSystems::Sense)
+                .before(crate::sim::SimSystems::Guide),
+            after
+                .after(crate::sim::SimSystems::Guide)
+                .before(crate::sim::SimSystems::Actuate),
+        ));
+        for step in 0..200 {
+            if step % 40 == 20 {
+                send_left(&mut world);
+            }
+            schedule.run(&mut world);
+        }
+        let turned = world.resource::<Before>().1;
+        assert!(turned > 100, "{turned}");
     }
 
     /// The grouped search finds, for every UAV, exactly the leaves (and in
