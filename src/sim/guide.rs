@@ -569,12 +569,23 @@ fn certified_steps(
 /// window, is true for every shorter one) is true, or 0: a search that
 /// tries 32 steps first (two tests for most bodies).
 fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
-    // the first of WINDOWS[from..=to] that holds, from the longest
-    let first = |from: usize, to: usize| (from..=to).rev().map(|i| WINDOWS[i]).find(|&w| holds(w));
-    if holds(WINDOWS[5]) {
-        first(6, 6).unwrap_or(WINDOWS[5])
+    // (spelled out: with a range iterator the guidance took 5 % more
+    // instructions)
+    let w = |i: usize| WINDOWS[i];
+    if holds(w(5)) {
+        if holds(w(6)) { w(6) } else { w(5) }
+    } else if holds(w(4)) {
+        w(4)
+    } else if holds(w(3)) {
+        w(3)
+    } else if holds(w(2)) {
+        w(2)
+    } else if holds(w(1)) {
+        w(1)
+    } else if holds(w(0)) {
+        w(0)
     } else {
-        first(0, 4).unwrap_or(0)
+        0
     }
 }
 
