@@ -337,7 +337,7 @@ pub struct Pending {
 ///
 /// **Time-to-threat schedule.** A neighbour the cheap cone test clears gets
 /// a certificate ([`crate::guidance::cone::collision_impossible_within`])
-/// for the longest of 1, 2, 4, …, 64 steps ([`WINDOWS`]) in which no motion
+/// for the longest of 1, 2, 4, …, 64 steps in which no motion
 /// within the acceleration bound can make it a predicted threat, and it is
 /// not read again until then; a candidate beyond the sensing range is not
 /// read until it could be within it. The bound is per body 1.25 × the
