@@ -1425,13 +1425,19 @@ mod tests {
     use crate::sim::scenarios::CrossingFlows;
     use crate::sim::{SimClock, SimConfig, install};
 
-    /// Sends every UAV to a goal 5 km to its left: a turn at its overload
-    /// limit from straight flight.
-    fn send_left(world: &mut World) {
-        let mut q = world.query::<(&mut Uav, &Flight, &Motion)>();
-        for (mut u, f, m) in q.iter_mut(world) {
-            let left = f.heading + std::f64::consts::FRAC_PI_2;
-            u.goal = Some(m.position + 5_000.0 * DVec3::new(left.cos(), left.sin(), 0.0));
+    /// Runs `steps` steps, sending every UAV to a goal 5 km to its left
+    /// every 40 steps (from step 20): a turn at its overload limit from
+    /// straight flight.
+    fn run_turning(world: &mut World, schedule: &mut Schedule, steps: usize) {
+        for step in 0..steps {
+            if step % 40 == 20 {
+                let mut q = world.query::<(&mut Uav, &Flight, &Motion)>();
+                for (mut u, f, m) in q.iter_mut(world) {
+                    let left = f.heading + std::f64::consts::FRAC_PI_2;
+                    u.goal = Some(m.position + 5_000.0 * DVec3::new(left.cos(), left.sin(), 0.0));
+                }
+            }
+            schedule.run(world);
         }
     }
 
@@ -1522,12 +1528,7 @@ mod tests {
                 .after(crate::sim::SimSystems::Guide)
                 .before(crate::sim::SimSystems::Actuate),
         );
-        for step in 0..400 {
-            if step % 40 == 20 {
-                send_left(&mut world);
-            }
-            schedule.run(&mut world);
-        }
+        run_turning(&mut world, &mut schedule, 400);
         let c = world.resource::<Checked>();
         // (certificates checked, and UAV-steps holding certificates that
         // assume the UAV keeps its velocity)
@@ -1587,12 +1588,7 @@ mod tests {
                 .after(crate::sim::SimSystems::Guide)
                 .before(crate::sim::SimSystems::Actuate),
         ));
-        for step in 0..200 {
-            if step % 40 == 20 {
-                send_left(&mut world);
-            }
-            schedule.run(&mut world);
-        }
+        run_turning(&mut world, &mut schedule, 200);
         let turned = world.resource::<Before>().1;
         assert!(turned > 100, "{turned}");
     }
