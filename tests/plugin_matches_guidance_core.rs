@@ -1,9 +1,9 @@
-//! Table 1 through the plugin (bevy_ecs world, rapier kinematic bodies, BVH
+//! Table 1 through the plugin (bevy_ecs world, rapier colliders, BVH
 //! sensing) at dt = 0.01 s, N = 2.6 and N = 165, against the guidance
 //! core's pure-maths integration of the same scenario.
 //!
 //! Both run the same law with the same discretisation (command held over the
-//! step, trapezoidal position update), so they differ only where rapier's
+//! step, trapezoidal position update), so they differ only where the plugin's
 //! position update rounds differently from the integrator's (about one ulp
 //! of the position, 1e-12 m, per step). The PN loop is stable and does not
 //! amplify that, so the histories agree to far better than any physical

@@ -3,7 +3,7 @@
 //! course). It is the pure-maths reference the plugin is compared with, and
 //! what the paper's Table 1 simulation is reproduced with.
 //!
-//! Discretisation (the same as the plugin's kinematic bodies): the command is
+//! Discretisation (the same as the plugin's actuation): the command is
 //! computed from the state at the start of the step and held for `dt`
 //! (zero-order hold); speed, heading and flight-path angle advance by
 //! rate·dt; the position advances by `dt` times the mean of the old and new

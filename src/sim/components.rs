@@ -198,7 +198,8 @@ pub enum Mode {
     /// After a manoeuvre: turning back toward the goal.
     Resuming,
     /// Reached its goal (within [`super::SimConfig::goal_tolerance`]); it has
-    /// left the scene: its rapier body is removed and others no longer see it.
+    /// left the scene: its rapier collider is removed and others no longer
+    /// see it.
     Arrived,
 }
 
@@ -337,12 +338,11 @@ pub(crate) struct Candidate {
     pub(crate) due: u32,
 }
 
-/// The rapier handles of a body (added by the plugin).
+/// The rapier handle of a body (added by the plugin): its ball collider, a
+/// standalone one (no rigid body; see the `sim` module's "Bodies").
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PhysicsHandle {
-    /// The kinematic rigid body.
-    pub body: rapier3d_f64::prelude::RigidBodyHandle,
-    /// Its ball collider.
+    /// The ball collider, at the body's centre.
     pub collider: rapier3d_f64::prelude::ColliderHandle,
 }
 

@@ -1,6 +1,6 @@
-//! The flight-scene plugin: bevy_ecs systems that drive many UAVs as
-//! kinematic rapier bodies past moving obstacles and each other, every fixed
-//! step, with the guidance core's cone check and PN law.
+//! The flight-scene plugin: bevy_ecs systems that drive many UAVs, each a
+//! ball collider in a rapier world, past moving obstacles and each other,
+//! every fixed step, with the guidance core's cone check and PN law.
 //!
 //! # Use
 //!
@@ -27,9 +27,9 @@
 //!
 //! # What runs each step, in order ([`SimSystems`])
 //!
-//! 1. `Sync`: rapier bodies for newly spawned UAVs and obstacles (a
-//!    kinematic, velocity-based body with a ball collider each), removal for
-//!    despawned ones and for UAVs that reached their goal.
+//! 1. `Sync`: a rapier ball collider for each newly spawned UAV and
+//!    obstacle, removal for despawned ones and for UAVs that reached their
+//!    goal.
 //! 2. `Sense`: each UAV's [`Neighbors`] candidates from rapier's broad-phase
 //!    BVH, queried every [`SimConfig::sense_every`] steps with a
 //!    speed-bounded reach, one descent per group of nearby UAVs (in
@@ -42,26 +42,38 @@
 //!    (speed clamped to its limits), and its body moves by the mean of the
 //!    old and new velocity times dt — the trapezoidal step of
 //!    [`crate::guidance::integrate`] — and gets the new velocity; obstacles
-//!    move with their path's velocity.
-//! 5. `Step`: rapier's collision pipeline (colliders follow their bodies,
-//!    broad-phase BVH update, narrow phase).
-//! 6. `Writeback`: positions and velocities from the rapier bodies into
-//!    [`Motion`] and the sensing table, which is what the others sense next
-//!    step.
+//!    move with their path's velocity. Both write [`Motion`] and move their
+//!    collider.
+//! 5. `Step`: rapier's collision pipeline (broad-phase BVH update for the
+//!    moved colliders, narrow phase).
+//! 6. `Writeback`: the new positions and velocities into the sensing table,
+//!    which is what the others sense next step.
 //! 7. `Record`: the independent verifier ([`crate::verify`], resource
 //!    [`Verification`]) observes every body's new centre, velocity and
 //!    radius; this step's events go into [`SimLog`]; the clock advances.
 //!
-//! UAVs and obstacles are **velocity-based kinematic** rapier bodies: rapier
-//! holds every body's position and velocity (users read them there or in
-//! [`Motion`]) and keeps the BVH that sensing and users' scene queries use.
-//! The plugin moves the bodies itself and runs only rapier's collision
-//! pipeline: kinematic bodies make no contacts, so `PhysicsPipeline::step`
-//! would run an empty constraint solve and recompute mass properties
-//! (profiled: 0.73 µs per body at 10 000 UAVs, against 0.25–0.3 µs for
-//! the move and the collision pipeline). A user's own systems can run
-//! before `Sense` (to change goals or
-//! spawn bodies) or after `Writeback` (to read the new state).
+//! A user's own systems can run before `Sense` (to change goals or spawn
+//! bodies) or after `Writeback` (to read the new state).
+//!
+//! # Bodies
+//!
+//! Every UAV and obstacle is a **standalone ball collider** in the rapier
+//! world of [`Physics`] (its handle in [`PhysicsHandle`], its entity in the
+//! collider's `user_data`, see [`Physics::entity_of`]); its position and
+//! velocity live in [`Motion`]. The plugin moves the colliders itself and
+//! runs only rapier's collision pipeline, which keeps the broad-phase BVH
+//! that sensing and users' scene queries (ray casts, intersection tests on
+//! `Physics::world`) use; colliders are at the bodies' positions after
+//! every step.
+//!
+//! Why no rigid bodies: rapier's dynamics never ran (the bodies were
+//! kinematic and made no contacts, so `PhysicsPipeline::step` only ran an
+//! empty constraint solve: 0.73 µs per body at 10 000 UAVs). A kinematic
+//! body per UAV then only mirrored its collider's pose, and moving it cost
+//! its world mass properties twice a step (in `set_translation` and when
+//! rapier moved its collider after it): 16 % of the 10 000-UAV crossing's
+//! instructions, 0.80 → 0.62 µs per UAV-step (BENCHMARKS.md). A body's
+//! velocity is in [`Motion`], no longer in rapier.
 
 mod components;
 pub mod convert;
@@ -81,17 +93,17 @@ use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRA
 /// The plugin's system sets, run in this order every step.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SimSystems {
-    /// Create and remove rapier bodies.
+    /// Create and remove the bodies' rapier colliders.
     Sync,
     /// Keep each UAV's [`Neighbors`] candidates from the BVH.
     Sense,
     /// Threat selection and PN guidance, in parallel.
     Guide,
-    /// Integrate flight states, set body velocities.
+    /// Integrate flight states, move the bodies.
     Actuate,
     /// The rapier step.
     Step,
-    /// Positions back from rapier.
+    /// The new positions into the sensing table.
     Writeback,
     /// The verifier observes the new state; events into [`SimLog`]; clock.
     Record,

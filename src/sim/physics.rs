@@ -1,5 +1,5 @@
 //! The rapier side: the [`Physics`] resource and the systems that create,
-//! move, step and read back the bodies.
+//! move, step and read back the bodies (a standalone ball collider each).
 
 use std::collections::HashMap;
 
@@ -87,17 +87,17 @@ impl Physics {
         &mut self,
         entity: Entity,
         position: DVec3,
+        velocity: DVec3,
         radius: f64,
         is_uav: bool,
     ) -> PhysicsHandle {
-        let body = RigidBodyBuilder::kinematic_velocity_based()
-            .translation(position)
-            .build();
-        let body = self.world.insert_body(body);
         let user_data = entity.to_bits() as u128 | if is_uav { UAV_FLAG } else { 0 };
-        let collider = ColliderBuilder::ball(radius).user_data(user_data).build();
-        let collider = self.world.insert_collider(collider, Some(body));
-        let h = PhysicsHandle { body, collider };
+        let collider = ColliderBuilder::ball(radius)
+            .translation(position)
+            .user_data(user_data)
+            .build();
+        let collider = self.world.insert_collider(collider, None);
+        let h = PhysicsHandle { collider };
         self.handles.insert(entity, h);
         self.generation += 1;
         let slot = Self::slot(collider);
@@ -107,7 +107,7 @@ impl Physics {
         self.table[slot] = Some(Neighbor {
             entity,
             position,
-            velocity: DVec3::ZERO,
+            velocity,
             radius,
             is_uav,
             intent: None,
@@ -117,7 +117,7 @@ impl Physics {
 
     fn remove(&mut self, entity: Entity) {
         if let Some(h) = self.handles.remove(&entity) {
-            self.world.remove_body(h.body);
+            self.world.remove_collider(h.collider);
             self.table[Self::slot(h.collider)] = None;
         }
     }
@@ -231,8 +231,7 @@ fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
 #[derive(Component)]
 pub(crate) struct Rejected;
 
-/// Creates a kinematic velocity-based body with a ball collider for every
-/// new UAV and obstacle; invalid ones are logged as
+/// Creates a standalone ball collider for every new UAV and obstacle; invalid ones are logged as
 /// [`SimEventKind::Rejected`] and skipped. Refreshes the broad phase so the
 /// new bodies are sensed in this very step.
 #[allow(clippy::type_complexity)]
@@ -271,8 +270,6 @@ pub(crate) fn create_bodies(
                         .accel_bound
                         .max(u.max_overload * cfg.gravity * SCHEDULE_ACCEL_FACTOR);
                 }
-                // A zero-radius UAV still needs a collider to be sensed.
-                let h = physics.insert(entity, motion.position, radius.max(1e-6), is_uav);
                 // the velocity it starts with, so that the first step's
                 // sensing sees a moving obstacle move (found by the sweeps:
                 // bounds computed for a still obstacle, then saturation)
@@ -281,10 +278,8 @@ pub(crate) fn create_bodies(
                     (None, Some(o)) => obstacle_velocity(&mut o.clone(), motion.position, cfg.dt),
                     (None, None) => DVec3::ZERO,
                 };
-                physics.world.bodies[h.body].set_linvel(velocity, true);
-                if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
-                    n.velocity = velocity;
-                }
+                // A zero-radius UAV still needs a collider to be sensed.
+                let h = physics.insert(entity, motion.position, velocity, radius.max(1e-6), is_uav);
                 physics.max_speed = physics.max_speed.max(velocity.length());
                 commands.entity(entity).insert(h);
                 created = true;
@@ -317,8 +312,10 @@ pub(crate) fn remove_despawned(
 }
 
 /// Integrates each UAV's flight state over dt with the commanded rates
-/// (speed clamped to its limits) and sets its body's velocity to the mean of
-/// the old and new velocity. UAVs that arrived leave the scene.
+/// (speed clamped to its limits) and moves it (its [`Motion`] and its
+/// collider) by the mean of the old and new velocity times dt; its
+/// `Motion::velocity` becomes the new velocity. UAVs that arrived leave the
+/// scene.
 pub(crate) fn actuate_uavs(
     mut commands: Commands,
     cfg: Res<SimConfig>,
@@ -367,9 +364,7 @@ pub(crate) fn actuate_uavs(
         };
         // the trapezoidal step of the guidance core's integrator
         let p1 = motion.position + (v0 + v1) * 0.5 * dt;
-        move_body(&mut physics.world.bodies[h.body], p1, v1);
-        // the new velocity, for the writeback
-        motion.velocity = v1;
+        move_body(&mut physics, h, &mut motion, p1, v1);
     }
 }
 
@@ -380,26 +375,30 @@ pub(crate) fn actuate_uavs(
 #[derive(Resource, Debug, Clone, Copy, Default)]
 pub struct Actuated(pub(crate) bevy_ecs::change_detection::Tick);
 
-/// Moves a kinematic body to `position` and gives it `velocity` (what its
-/// users read from rapier); its colliders follow in [`step_physics`].
-fn move_body(body: &mut RigidBody, position: DVec3, velocity: DVec3) {
-    body.set_translation(position, false);
-    body.set_linvel(velocity, false);
+/// Moves a body to `position` with `velocity`: its [`Motion`] and its
+/// collider (the BVH follows in [`step_physics`]).
+fn move_body(
+    physics: &mut Physics,
+    h: &PhysicsHandle,
+    motion: &mut Motion,
+    position: DVec3,
+    velocity: DVec3,
+) {
+    physics.world.colliders[h.collider].set_translation(position);
+    motion.position = position;
+    motion.velocity = velocity;
 }
 
-/// Sets each obstacle's body velocity from its path.
+/// Moves each obstacle by its path's velocity over dt.
 pub(crate) fn actuate_obstacles(
     cfg: Res<SimConfig>,
     mut physics: ResMut<Physics>,
-    mut q: Query<(&mut Obstacle, &Motion, &PhysicsHandle)>,
+    mut q: Query<(&mut Obstacle, &mut Motion, &PhysicsHandle)>,
 ) {
-    for (mut o, motion, h) in &mut q {
+    for (mut o, mut motion, h) in &mut q {
         let v = obstacle_velocity(&mut o, motion.position, cfg.dt);
-        move_body(
-            &mut physics.world.bodies[h.body],
-            motion.position + v * cfg.dt,
-            v,
-        );
+        let p = motion.position + v * cfg.dt;
+        move_body(&mut physics, h, &mut motion, p, v);
     }
 }
 
@@ -447,32 +446,27 @@ fn obstacle_velocity(o: &mut Obstacle, position: DVec3, dt: f64) -> DVec3 {
     }
 }
 
-/// The rapier step: its collision pipeline (colliders follow their moved
-/// bodies, broad-phase BVH update, narrow phase). The bodies are all
-/// kinematic and make no contacts, so rapier's dynamics solver would have
-/// nothing to solve: running `PhysicsPipeline::step` cost 0.73 µs per body
-/// at 10 000 UAVs (mass properties, solver bodies, an empty constraint
-/// solve, position integration), this 0.35–0.43 µs.
+/// The rapier step: its collision pipeline (broad-phase BVH update for the
+/// moved colliders, narrow phase). The bodies are standalone colliders that
+/// the actuation moves; rapier's dynamics would have nothing to integrate
+/// or solve (see [`super`]'s "Bodies").
 pub(crate) fn step_physics(mut physics: ResMut<Physics>) {
     physics.world.detect_collisions(&(), &());
 }
 
-/// Positions and velocities back from the rapier bodies into [`Motion`],
-/// and into the sensing table.
+/// Each body's new [`Motion`] into the sensing table: what the others sense
+/// next step.
 pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
-    mut q: Query<(&PhysicsHandle, &mut Motion, Option<&Guidance>)>,
+    q: Query<(&PhysicsHandle, &Motion, Option<&Guidance>)>,
 ) {
     let physics = &mut *physics;
-    let mut max_speed = 0.0f64;
+    let mut max_speed2 = 0.0f64;
     // a velocity change beyond the schedule's bound (with a rounding margin
     // far below what the certificates keep)
     let max_dv = physics.accel_bound * physics.world.integration_parameters.dt * (1.0 - 1e-9);
     let mut jolt = false;
-    for (h, mut m, g) in &mut q {
-        let body = &physics.world.bodies[h.body];
-        m.position = body.translation();
-        m.velocity = body.linvel();
+    for (h, m, g) in &q {
         if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
             n.position = m.position;
             jolt |= (m.velocity - n.velocity).length() > max_dv;
@@ -484,9 +478,9 @@ pub(crate) fn write_back(
                 })
             });
         }
-        max_speed = max_speed.max(m.velocity.length());
+        max_speed2 = max_speed2.max(m.velocity.length_squared());
     }
-    physics.max_speed = max_speed;
+    physics.max_speed = max_speed2.sqrt();
     if jolt {
         physics.accel_epoch += 1;
     }

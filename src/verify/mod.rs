@@ -216,8 +216,8 @@ impl Verifier {
 
     /// Observes the bodies at time `t` (s). The motion since the previous
     /// sample is taken to be straight, from the previous position to this
-    /// one (exact for the plugin's kinematic bodies, which rapier moves
-    /// along straight segments). A body seen for the first time has no
+    /// one (exact for the plugin's bodies, which move along straight
+    /// segments each step). A body seen for the first time has no
     /// interval yet; a body missing from `bodies` has left.
     pub fn observe(&mut self, t: f64, bodies: &[BodySample]) {
         let dt = self.previous_time.map(|t0| t - t0).filter(|d| *d > 0.0);
