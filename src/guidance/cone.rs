@@ -347,6 +347,37 @@ pub fn collision_impossible_within(
     ThreatFreeWindow::new(los, rel_velocity, expanded_radius, horizon, rel_accel).holds(tau)
 }
 
+/// [`collision_predicted`] and, when it is false, the [`ThreatFreeWindow`]
+/// of the same state (`None`: a collision is predicted), from one set of
+/// products (LOS·v, |v|², |LOS × v|²): the same answer and, bit for bit,
+/// the same window as the two computed apart, for a third fewer
+/// operations. Units as there.
+pub fn predicted_or_window(
+    los: &nalgebra::Vector3<f64>,
+    rel_velocity: &nalgebra::Vector3<f64>,
+    expanded_radius: f64,
+    horizon: f64,
+    rel_accel: f64,
+) -> Option<ThreatFreeWindow> {
+    let b = los.dot(rel_velocity);
+    let v2 = rel_velocity.norm_squared();
+    let cross2 = los.cross(rel_velocity).norm_squared();
+    let min = super::geometry::MIN_RELATIVE_SPEED;
+    let excluded = b <= 0.0 || v2 < min * min || b > horizon * v2;
+    if !excluded && cross2 < expanded_radius * expanded_radius * v2 {
+        return None;
+    }
+    Some(ThreatFreeWindow {
+        rp: expanded_radius * (1.0 + 1e-6) + 1e-9,
+        horizon: horizon * (1.0 + 1e-6),
+        accel: rel_accel,
+        rho: los.norm(),
+        speed: v2.sqrt(),
+        cross: cross2.sqrt(),
+        dot: b,
+    })
+}
+
 /// [`collision_impossible_within`] for one state and several windows: the
 /// norms are taken once, each window costs a few multiplications.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -571,6 +602,45 @@ mod tests {
             certified > 2_000 && checked > 10_000,
             "{certified} {checked}"
         );
+    }
+
+    /// The fused test gives the same answer as `collision_predicted` and,
+    /// bit for bit, the window `ThreatFreeWindow::new` builds, on random
+    /// states (closing, receding, beyond the horizon, inside R_p, at rest).
+    #[test]
+    fn predicted_or_window_is_the_two_computed_apart() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut rnd = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let (horizon, rp, a) = (6.0, 20.0, 37.0);
+        let mut predicted = 0;
+        for i in 0..50_000 {
+            let los = Vector3::new(rnd(), rnd(), rnd() * 0.3) * 700.0;
+            let v = match i % 5 {
+                0 if i % 50 == 0 => Vector3::zeros(),
+                0 => los * -0.1,
+                // aimed at it, give or take
+                1 => los.normalize() * 150.0 + Vector3::new(rnd(), rnd(), rnd()) * 2.0,
+                _ => Vector3::new(rnd(), rnd(), rnd() * 0.3) * 150.0,
+            };
+            let fused = predicted_or_window(&los, &v, rp, horizon, a);
+            assert_eq!(
+                fused.is_none(),
+                collision_predicted(&los, &v, rp, horizon),
+                "{los:?} {v:?}"
+            );
+            if let Some(w) = fused {
+                assert_eq!(w, ThreatFreeWindow::new(&los, &v, rp, horizon, a));
+            } else {
+                predicted += 1;
+            }
+        }
+        // both answers must be exercised
+        assert!(predicted > 2_000 && predicted < 45_000, "{predicted}");
     }
 
     /// Some certificates exist for the typical cases: far crossing traffic,

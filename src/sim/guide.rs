@@ -74,7 +74,7 @@ use super::components::{
 };
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
-use crate::guidance::cone::ThreatFreeWindow;
+use crate::guidance::cone::predicted_or_window;
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
     OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
@@ -337,7 +337,7 @@ pub struct Pending {
 ///
 /// **Time-to-threat schedule.** A neighbour the cheap cone test clears gets
 /// a certificate ([`crate::guidance::cone::collision_impossible_within`])
-/// for the longest of 1, 2, 4, …, 64 steps in which no motion
+/// for the longest of 1, 2, 4, …, 32 steps in which no motion
 /// within the acceleration bound can make it a predicted threat, and it is
 /// not read again until then; a candidate beyond the sensing range is not
 /// read until it could be within it. The bound is per body 1.25 × the
@@ -415,7 +415,8 @@ pub fn guide_uavs(
             };
             // certificates are void after a jolt, a new configuration, or a
             // flight state changed from outside the plugin
-            let own_jolt = (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
+            let own_jolt = v_uav != motion.velocity
+                && (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
             // and those that assumed the UAV keeps its velocity, once it
             // changed (bit for bit: the actuation keeps a cruising UAV's)
             let moved = v_uav != nb.velocity;
@@ -548,32 +549,23 @@ impl AllSensed<'_> {
     }
 }
 
-/// The certificate lengths tried, in steps.
-const WINDOWS: [u32; 7] = [1, 2, 4, 8, 16, 32, 64];
-
-/// The number of whole steps (0 or one of [`WINDOWS`]) for which the
-/// pair is certainly no predicted threat ([`ThreatFreeWindow`]).
-fn certified_steps(
-    los: &Vector3<f64>,
-    rel_velocity: &Vector3<f64>,
-    rp: f64,
-    horizon: f64,
-    rel_accel: f64,
-    dt: f64,
-) -> u32 {
-    let w = ThreatFreeWindow::new(los, rel_velocity, rp, horizon, rel_accel);
-    longest_window(|k| w.holds(f64::from(k) * dt))
-}
+/// The certificate lengths tried, in steps. (64 was tried too: in the
+/// 10 000-UAV crossing and sphere benches not one of 9.4 and 0.39 million
+/// certificates held for 64 steps — at 3.2 s the acceleration bound alone
+/// moves a body 190 m — and testing for it cost every 32-step certificate
+/// a second test.)
+const WINDOWS: [u32; 6] = [1, 2, 4, 8, 16, 32];
 
 /// The longest of [`WINDOWS`] for which `holds` (a test that, true for a
 /// window, is true for every shorter one) is true, or 0: a search that
-/// tries 32 steps first (two tests for most bodies).
+/// tries 32 steps first (one or two tests for most bodies: 35 % of the
+/// crossing's certificates hold for 32 steps, 40 % for 16, 19 % for 8).
 fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
     // (spelled out: with a range iterator the guidance took 5 % more
     // instructions)
     let w = |i: usize| WINDOWS[i];
     if holds(w(5)) {
-        if holds(w(6)) { w(6) } else { w(5) }
+        w(5)
     } else if holds(w(4)) {
         w(4)
     } else if holds(w(3)) {
@@ -703,10 +695,12 @@ fn guide_core(
         // (or the current one) need the full decomposition.
         if g.threat != Some(n.entity) && d2 > rp * rp {
             let (los, rel) = (to_na(los), to_na(v_uav - n.velocity));
-            if !collision_predicted(&los, &rel, rp, cfg.horizon) {
-                if let Some((skips, rel_accel)) = schedule.as_mut() {
-                    skips[i] = certified_steps(&los, &rel, rp, cfg.horizon, *rel_accel, cfg.dt);
+            if let Some((skips, rel_accel)) = schedule.as_mut() {
+                if let Some(w) = predicted_or_window(&los, &rel, rp, cfg.horizon, *rel_accel) {
+                    skips[i] = longest_window(|k| w.holds(f64::from(k) * cfg.dt));
+                    continue;
                 }
+            } else if !collision_predicted(&los, &rel, rp, cfg.horizon) {
                 continue;
             }
         }
@@ -994,7 +988,13 @@ fn turn_is_unsafe(
 /// The goal is within the tolerance of this step's path.
 fn goal_reached(uav: &Uav, motion: &Motion, v_uav: DVec3, cfg: &SimConfig) -> bool {
     uav.goal.is_some_and(|goal| {
-        segment_distance(motion.position, v_uav * cfg.dt, goal) <= cfg.goal_tolerance
+        let step = v_uav * cfg.dt;
+        // far from it (the path's distance is at least |goal − start| −
+        // |step|, and (a + b)² ≤ 2(a² + b²); twice that again for
+        // rounding): no square root (most UAV-steps)
+        let tol = cfg.goal_tolerance;
+        (goal - motion.position).length_squared() <= 4.0 * (step.length_squared() + tol * tol)
+            && segment_distance(motion.position, step, goal) <= tol
     })
 }
 
