@@ -270,7 +270,14 @@ pub struct Intent {
 /// bodies within the sensing range from them, in place.
 #[derive(Component, Debug, Clone, PartialEq, Default)]
 pub struct Neighbors {
-    pub(crate) cands: Vec<Candidate>,
+    /// The candidates' BVH leaves.
+    pub(crate) leaves: Vec<u32>,
+    /// Each candidate's due step: the step, counted from `base`, at which
+    /// the guidance reads it next (the time-to-threat schedule of
+    /// [`super::guide::guide_uavs`]), at most [`DUE_NEVER`] (a due step
+    /// cut short only makes a read come earlier). One byte apart from the
+    /// leaves: the guidance scans every UAV's dues every step.
+    pub(crate) dues: Vec<u8>,
     /// [`super::Physics`]'s insertion count at the query.
     pub(crate) generation: u64,
     /// Every body is a candidate ([`super::Sensing::AllPairs`]).
@@ -308,7 +315,7 @@ impl Neighbors {
         let r2 = range * range;
         let all = self.all_pairs.then(|| physics.table.iter().flatten());
         let some =
-            (!self.all_pairs).then(|| self.cands.iter().filter_map(|c| physics.sensed(c.leaf)));
+            (!self.all_pairs).then(|| self.leaves.iter().filter_map(|&leaf| physics.sensed(leaf)));
         all.into_iter()
             .flatten()
             .chain(some.into_iter().flatten())
@@ -317,26 +324,20 @@ impl Neighbors {
 
     /// Number of candidates (bodies that may be within the sensing range).
     pub fn candidates(&self) -> usize {
-        self.cands.len()
+        self.leaves.len()
     }
 
     /// Number of candidates the time-to-threat schedule will not read at
     /// `step` (certified threat-free until a later step).
     pub fn certified_beyond(&self, step: u64) -> usize {
-        let now = step.saturating_sub(self.base).min(u64::from(u32::MAX)) as u32;
-        self.cands.iter().filter(|c| c.due > now).count()
+        let now = step.saturating_sub(self.base).min(u64::from(DUE_NEVER)) as u8;
+        self.dues.iter().filter(|&&d| d > now).count()
     }
 }
 
-/// One neighbour candidate: a BVH leaf, and the step at which the guidance
-/// reads it next (the time-to-threat schedule of
-/// [`super::guide::guide_uavs`]), counted from [`Neighbors`]' base step
-/// (8 bytes: the guidance streams through every UAV's list every step).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) struct Candidate {
-    pub(crate) leaf: u32,
-    pub(crate) due: u32,
-}
+/// The latest due step a candidate can have (a removed body's: not read
+/// again before its UAV's list is rebuilt, unless that takes 255 steps).
+pub(crate) const DUE_NEVER: u8 = u8::MAX;
 
 /// The rapier handle of a body (added by the plugin): its ball collider, a
 /// standalone one (no rigid body; see the `sim` module's "Bodies").

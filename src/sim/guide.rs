@@ -70,7 +70,7 @@ use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::*;
 
 use super::components::{
-    Candidate, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
+    DUE_NEVER, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
 };
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
@@ -133,7 +133,8 @@ pub fn sense_neighbors(
         cand.generation = physics.generation;
         let base = std::mem::replace(&mut cand.base, step);
         if g.mode == Mode::Arrived || all_pairs {
-            cand.cands.clear();
+            cand.leaves.clear();
+            cand.dues.clear();
             continue;
         }
         pending.push(Pending {
@@ -143,7 +144,8 @@ pub fn sense_neighbors(
             position: motion.position,
             keep,
             base,
-            cands: std::mem::take(&mut cand.cands),
+            leaves: std::mem::take(&mut cand.leaves),
+            dues: std::mem::take(&mut cand.dues),
             grown: None,
         });
     }
@@ -169,7 +171,7 @@ pub fn sense_neighbors(
         // a map from slot to due step, all zero between uses
         let mut old = vec![0u64; table_len];
         let mut shared: Vec<(u32, DVec3, DVec3)> = Vec::new();
-        let mut fresh: Vec<Candidate> = Vec::new();
+        let mut fresh: Vec<(u32, u8)> = Vec::new();
         for group in part.chunks_mut(SENSE_GROUP) {
             let (mut lo, mut hi) = (group[0].position, group[0].position);
             for p in group.iter() {
@@ -198,9 +200,9 @@ pub fn sense_neighbors(
                 // (a leaf beyond the table is no body of the plugin's: a
                 // collider added to the rapier world from outside)
                 if p.keep {
-                    for c in &p.cands {
-                        if let Some(o) = old.get_mut(c.leaf as usize) {
-                            *o = p.base + u64::from(c.due);
+                    for (&leaf, &due) in p.leaves.iter().zip(&p.dues) {
+                        if let Some(o) = old.get_mut(leaf as usize) {
+                            *o = p.base + u64::from(due);
                         }
                     }
                 }
@@ -209,32 +211,35 @@ pub fn sense_neighbors(
                     shared
                         .iter()
                         .filter(|&&(leaf, mins, maxs)| leaf != p.own && near(mins, maxs))
-                        .map(|&(leaf, _, _)| Candidate {
+                        .map(|&(leaf, _, _)| {
                             // (0: due now)
-                            due: if p.keep {
+                            let due = if p.keep {
                                 old.get(leaf as usize)
                                     .map_or(0, |o| o.saturating_sub(step))
-                                    .min(u64::from(u32::MAX)) as u32
+                                    .min(u64::from(DUE_NEVER)) as u8
                             } else {
                                 0
-                            },
-                            leaf,
+                            };
+                            (leaf, due)
                         }),
                 );
                 if p.keep {
-                    for c in &p.cands {
-                        if let Some(o) = old.get_mut(c.leaf as usize) {
+                    for &leaf in &p.leaves {
+                        if let Some(o) = old.get_mut(leaf as usize) {
                             *o = 0;
                         }
                     }
                 }
                 // in place while it fits (and fills more than a quarter),
-                // else into a new list, allocated below in query order (see
+                // else into new lists, allocated below in query order (see
                 // `Pending::grown`)
                 let n = fresh.len();
-                p.cands.clear();
-                if n <= p.cands.capacity() && 4 * n > p.cands.capacity() {
-                    p.cands.extend_from_slice(&fresh);
+                p.leaves.clear();
+                p.dues.clear();
+                let fits = |cap: usize| n <= cap && 4 * n > cap;
+                if fits(p.leaves.capacity()) && fits(p.dues.capacity()) {
+                    p.leaves.extend(fresh.iter().map(|f| f.0));
+                    p.dues.extend(fresh.iter().map(|f| f.1));
                 } else {
                     p.grown = Some(fresh.clone());
                 }
@@ -248,12 +253,19 @@ pub fn sense_neighbors(
         match next.peek_mut() {
             Some(p) if p.seq as usize == seq => {
                 match &p.grown {
-                    None => cand.cands = std::mem::take(&mut p.cands),
+                    None => {
+                        cand.leaves = std::mem::take(&mut p.leaves);
+                        cand.dues = std::mem::take(&mut p.dues);
+                    }
                     Some(grown) => {
-                        let mut list = Vec::with_capacity(grown.len().next_power_of_two());
-                        list.extend_from_slice(grown);
-                        // (the old list freed with the others, below)
-                        cand.cands = list;
+                        let cap = grown.len().next_power_of_two();
+                        let mut leaves = Vec::with_capacity(cap);
+                        let mut dues = Vec::with_capacity(cap);
+                        leaves.extend(grown.iter().map(|f| f.0));
+                        dues.extend(grown.iter().map(|f| f.1));
+                        // (the old lists freed with the others, below)
+                        cand.leaves = leaves;
+                        cand.dues = dues;
                     }
                 }
                 next.next();
@@ -313,19 +325,21 @@ pub struct Pending {
     keep: bool,
     /// The step its candidates' due steps count from.
     base: u64,
-    /// Its candidates, taken out of [`Neighbors`] while searching, and
-    /// replaced in place by the new ones if they fit.
-    cands: Vec<Candidate>,
-    /// The new candidates when they do not fit in its list (or fill less
-    /// than a quarter of it): they get a new list, allocated (to a power of
-    /// two) in query order with all others that changed. The guidance
+    /// Its candidates' leaves and due steps, taken out of [`Neighbors`]
+    /// while searching, and replaced in place by the new ones if they fit.
+    leaves: Vec<u32>,
+    dues: Vec<u8>,
+    /// The new candidates (leaf, due step) when they do not fit in its
+    /// lists (or fill less than a quarter of them): they get new lists,
+    /// allocated (to a power of two) in query order with all others that
+    /// changed. The guidance
     /// reads the lists in query order and runs faster when they lie in that
     /// order in memory: lists reallocated while searching (in group order)
     /// cost it half as much time again in the 10 000-UAV crossing, and in
     /// the 10 000-UAV sphere, where the lists grow as the UAVs converge,
     /// lists reallocated one by one (each taking the hole the last freed)
     /// nearly twice the time.
-    grown: Option<Vec<Candidate>>,
+    grown: Option<Vec<(u32, u8)>>,
 }
 
 /// Runs the guidance of every UAV, in parallel, on the bodies it senses
@@ -421,9 +435,7 @@ pub fn guide_uavs(
             // changed (bit for bit: the actuation keeps a cruising UAV's)
             let moved = v_uav != nb.velocity;
             if nb.epoch != epoch || cfg_changed || own_jolt || (moved && nb.still) {
-                for c in &mut nb.cands {
-                    c.due = 0;
-                }
+                nb.dues.fill(0);
                 nb.epoch = epoch;
             }
             // the bound on the relative acceleration: the neighbour's alone
@@ -437,16 +449,18 @@ pub fn guide_uavs(
             nb.still = !moved;
             slots.clear();
             let range = cfg.sensing_range;
-            // steps since the candidates' base (below 2^32: the list is
-            // rebuilt every `sense_every` steps)
-            let now = (step - nb.base).min(u64::from(u32::MAX)) as u32;
-            for (k, c) in nb.cands.iter_mut().enumerate() {
-                if c.due > now {
+            // steps since the candidates' base (the lists are rebuilt
+            // every `sense_every` steps; from 255 on, every candidate is
+            // read every step)
+            let now = (step - nb.base).min(u64::from(DUE_NEVER)) as u8;
+            let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
+            for (k, (due, &leaf)) in nb.dues.iter_mut().zip(&nb.leaves).enumerate() {
+                if *due > now {
                     continue;
                 }
-                let Some(n) = physics.sensed(c.leaf) else {
+                let Some(n) = physics.sensed(leaf) else {
                     // a removed body (a new one in its slot rebuilds the list)
-                    c.due = u32::MAX;
+                    *due = DUE_NEVER;
                     continue;
                 };
                 let d2 = (n.position - motion.position).length_squared();
@@ -461,7 +475,7 @@ pub fn guide_uavs(
                         let t = f64::from(k) * cfg.dt;
                         d - s * t - 0.5 * rel_accel * t * t > range
                     });
-                    c.due = now.saturating_add(1 + skip);
+                    *due = due_after(skip);
                 }
             }
             if eval.is_empty() && at_rest(uav, motion, v_uav, &g, cfg) {
@@ -491,7 +505,7 @@ pub fn guide_uavs(
                 Some((skips, rel_accel)),
             );
             for (&k, &skip) in slots.iter().zip(skips.iter()) {
-                nb.cands[k].due = now.saturating_add(1 + skip);
+                nb.dues[k] = due_after(skip);
             }
         },
     );
@@ -1493,14 +1507,14 @@ mod tests {
                     continue;
                 }
                 let now = clock.step - nb.base;
-                for c in &nb.cands {
-                    let Some(n) = physics.sensed(c.leaf) else {
+                for (&leaf, &due) in nb.leaves.iter().zip(&nb.dues) {
+                    let Some(n) = physics.sensed(leaf) else {
                         continue;
                     };
                     let los = n.position - m.position;
                     // (due next step: evaluated now, threat or not, or
                     // at the end of a certificate)
-                    if u64::from(c.due) <= now + 1
+                    if u64::from(due) <= now + 1
                         || n.entity == me
                         || g.threat == Some(n.entity)
                         || los.length_squared() > cfg.sensing_range * cfg.sensing_range
@@ -1514,7 +1528,7 @@ mod tests {
                             && !collision_predicted(&to_na(los), &to_na(rel), rp, cfg.horizon),
                         "step {}: {me} certified {n:?} until {} but it is a threat",
                         clock.step,
-                        nb.base + u64::from(c.due)
+                        nb.base + u64::from(due)
                     );
                     checked.0 += 1;
                 }
@@ -1567,8 +1581,8 @@ mod tests {
                     continue;
                 }
                 let now = clock.step - nb.base;
-                for c in nb.cands.iter().filter(|c| c.due != u32::MAX) {
-                    let w = u64::from(c.due) - (now + 1);
+                for &due in nb.dues.iter().filter(|&&d| d != DUE_NEVER) {
+                    let w = u64::from(due) - (now + 1);
                     assert!(
                         w == 0 || WINDOWS.contains(&(w as u32)),
                         "step {}: {e} kept a due step from before its turn",
@@ -1626,7 +1640,7 @@ mod tests {
                 })
                 .filter(|&l| l != own)
                 .collect();
-            let got: Vec<u32> = nb.cands.iter().map(|c| c.leaf).collect();
+            let got = nb.leaves.clone();
             assert_eq!(got, expected, "UAV at {p}");
             uavs += 1;
             leaves += got.len();
@@ -1661,9 +1675,9 @@ mod tests {
         let found = q
             .iter(&world)
             .filter(|nb| {
-                nb.cands
+                nb.leaves
                     .iter()
-                    .any(|c| c.leaf as usize == Physics::slot(slot))
+                    .any(|&leaf| leaf as usize == Physics::slot(slot))
             })
             .count();
         assert!(found > 0, "the foreign collider is a candidate of some UAV");
