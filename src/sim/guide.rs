@@ -84,18 +84,21 @@ use crate::guidance::{
 
 /// Keeps each UAV's [`Neighbors`] candidates: every
 /// [`SimConfig::sense_every`] steps (and whenever bodies were inserted) the
-/// BVH is searched for the bodies whose boxes come within the enlarged
+/// BVH is searched for the bodies whose centres lie within the enlarged
 /// reach (see there) of the UAV, and those are kept; the guidance then
 /// reads those within [`SimConfig::sensing_range`] in place
-/// ([`Neighbors::sensed`]).
+/// ([`Neighbors::sensed`]: the centres' distance too).
 ///
 /// The UAVs due for a search are taken in groups of [`SENSE_GROUP`]
 /// neighbours along a Morton curve: one descent per group collects the
 /// leaves whose boxes come within reach of the group's box, and each member
-/// keeps those within reach of itself — the same leaves, in the same
-/// (depth-first) order, as a descent of its own (a leaf within reach of
-/// the UAV has every ancestor within reach too), for a fraction of the
-/// node visits. In the 10 000-UAV crossing a search cost 2.3 µs per UAV
+/// keeps the bodies among them whose centres lie within reach of itself —
+/// the same bodies, in the same (depth-first) order, as a descent of its
+/// own (a body within reach of the UAV has its box and every ancestor
+/// within reach too), for a fraction of the node visits. (Testing each
+/// member against the leaves' boxes instead, as first written, kept the
+/// same bodies but for a few at the reach's edge, at twice the cost per
+/// test.) In the 10 000-UAV crossing a search cost 2.3 µs per UAV
 /// with a descent each, 1.1–1.5 µs in groups (Sense 0.23 against
 /// 0.11–0.15 µs per UAV-step, BENCHMARKS.md); the summaries of the scenes
 /// are byte-identical. The result does not depend on the grouping, so
@@ -170,7 +173,7 @@ pub fn sense_neighbors(
     pending.par_chunk_map_mut(pool, chunk, |_, part| {
         // a map from slot to due step, all zero between uses
         let mut old = vec![0u64; table_len];
-        let mut shared: Vec<(u32, DVec3, DVec3)> = Vec::new();
+        let mut shared: Vec<(u32, DVec3)> = Vec::new();
         let mut fresh: Vec<(u32, u8)> = Vec::new();
         for group in part.chunks_mut(SENSE_GROUP) {
             let (mut lo, mut hi) = (group[0].position, group[0].position);
@@ -185,20 +188,15 @@ pub fn sense_neighbors(
                 let gap = (lo - node.maxs()).max(DVec3::ZERO) + (node.mins() - hi).max(DVec3::ZERO);
                 gap.length_squared() <= r2
             };
-            shared.extend(bvh.leaves(near_group).filter_map(|leaf| {
-                let node = bvh.leaf_node(leaf)?;
-                Some((leaf, node.mins(), node.maxs()))
-            }));
+            // (a leaf beyond the table is no body of the plugin's: a
+            // collider added to the rapier world from outside)
+            shared.extend(
+                bvh.leaves(near_group)
+                    .filter_map(|leaf| Some((leaf, physics.sensed(leaf)?.position))),
+            );
             for p in group.iter_mut() {
-                // each member's own test: a sphere, which prunes the
-                // cube's corners
-                let near = |mins: DVec3, maxs: DVec3| {
-                    let d =
-                        (mins - p.position).max(DVec3::ZERO) + (p.position - maxs).max(DVec3::ZERO);
-                    d.length_squared() <= r2
-                };
-                // (a leaf beyond the table is no body of the plugin's: a
-                // collider added to the rapier world from outside)
+                // each member's own test: the body's centre within reach
+                // (what the guidance senses is its centre's distance)
                 if p.keep {
                     for (&leaf, &due) in p.leaves.iter().zip(&p.dues) {
                         if let Some(o) = old.get_mut(leaf as usize) {
@@ -210,8 +208,10 @@ pub fn sense_neighbors(
                 fresh.extend(
                     shared
                         .iter()
-                        .filter(|&&(leaf, mins, maxs)| leaf != p.own && near(mins, maxs))
-                        .map(|&(leaf, _, _)| {
+                        .filter(|&&(leaf, centre)| {
+                            leaf != p.own && (centre - p.position).length_squared() <= r2
+                        })
+                        .map(|&(leaf, _)| {
                             // (0: due now)
                             let due = if p.keep {
                                 old.get(leaf as usize)
@@ -1638,10 +1638,28 @@ mod tests {
                     let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
                     d.length_squared() <= reach * reach
                 })
-                .filter(|&l| l != own)
+                .filter(|&l| {
+                    l != own
+                        && physics
+                            .sensed(l)
+                            .is_some_and(|n| (n.position - p).length_squared() <= reach * reach)
+                })
                 .collect();
             let got = nb.leaves.clone();
             assert_eq!(got, expected, "UAV at {p}");
+            // and that is every body within reach (all pairs)
+            let mut all: Vec<u32> = (0..physics.table.len() as u32)
+                .filter(|&l| {
+                    l != own
+                        && physics
+                            .sensed(l)
+                            .is_some_and(|n| (n.position - p).length_squared() <= reach * reach)
+                })
+                .collect();
+            let mut sorted = got.clone();
+            sorted.sort_unstable();
+            all.sort_unstable();
+            assert_eq!(sorted, all, "UAV at {p}: not every body within reach");
             uavs += 1;
             leaves += got.len();
         }
@@ -1653,8 +1671,9 @@ mod tests {
     }
 
     /// A collider added to the rapier world from outside (no body of the
-    /// plugin's, beyond its sensing table) is found by the BVH search and
-    /// skipped, through searches that carry the schedule over.
+    /// plugin's, beyond its sensing table) lies among the UAVs in the BVH
+    /// but is never a candidate, through searches that carry the schedule
+    /// over.
     #[test]
     fn foreign_colliders_are_skipped() {
         let (mut world, mut schedule) = crossing(40, 4, 600.0);
@@ -1671,15 +1690,26 @@ mod tests {
         for _ in 0..25 {
             schedule.run(&mut world);
         }
+        let physics = world.resource::<Physics>();
+        assert!(
+            physics
+                .world
+                .query_pipeline()
+                .intersect_point(p)
+                .any(|(h, _)| h == slot),
+            "the foreign collider is in the BVH"
+        );
         let mut q = world.query::<&Neighbors>();
-        let found = q
-            .iter(&world)
-            .filter(|nb| {
-                nb.leaves
-                    .iter()
-                    .any(|&leaf| leaf as usize == Physics::slot(slot))
-            })
-            .count();
-        assert!(found > 0, "the foreign collider is a candidate of some UAV");
+        let (mut lists, mut found) = (0, 0);
+        for nb in q.iter(&world) {
+            lists += usize::from(!nb.leaves.is_empty());
+            found += nb
+                .leaves
+                .iter()
+                .filter(|&&leaf| leaf as usize == Physics::slot(slot))
+                .count();
+        }
+        assert!(lists > 30, "{lists} UAVs with candidates");
+        assert_eq!(found, 0, "the foreign collider is a candidate");
     }
 }
