@@ -272,12 +272,18 @@ pub struct Intent {
 pub struct Neighbors {
     /// The candidates' BVH leaves.
     pub(crate) leaves: Vec<u32>,
-    /// Each candidate's due step: the step, counted from `base`, at which
-    /// the guidance reads it next (the time-to-threat schedule of
+    /// Each candidate's due step: the step, counted from `due_base`, at
+    /// which the guidance reads it next (the time-to-threat schedule of
     /// [`super::guide::guide_uavs`]), at most [`DUE_NEVER`] (a due step
     /// cut short only makes a read come earlier). One byte apart from the
     /// leaves: the guidance scans every UAV's dues every step.
     pub(crate) dues: Vec<u8>,
+    /// The step the due steps count from: the step of the last BVH query,
+    /// or a later one the guidance moved it to (when it fell
+    /// [`DUE_REBASE`] steps behind: a long [`super::SimConfig::sense_every`],
+    /// a clock advanced without sensing), so that every due step fits its
+    /// byte.
+    pub(crate) due_base: u64,
     /// [`super::Physics`]'s insertion count at the query.
     pub(crate) generation: u64,
     /// Every body is a candidate ([`super::Sensing::AllPairs`]).
@@ -285,8 +291,7 @@ pub struct Neighbors {
     /// [`super::Physics`]'s acceleration epoch the schedule belongs to.
     pub(crate) epoch: u64,
     /// The step of the last BVH query (the next is due
-    /// [`super::SimConfig::sense_every`] steps later): candidates' due
-    /// steps count from it.
+    /// [`super::SimConfig::sense_every`] steps later).
     pub(crate) base: u64,
     /// The UAV's velocity at its last guidance, m/s: a different one now
     /// means it accelerated since.
@@ -330,14 +335,19 @@ impl Neighbors {
     /// Number of candidates the time-to-threat schedule will not read at
     /// `step` (certified threat-free until a later step).
     pub fn certified_beyond(&self, step: u64) -> usize {
-        let now = step.saturating_sub(self.base).min(u64::from(DUE_NEVER)) as u8;
+        let now = step.saturating_sub(self.due_base).min(u64::from(DUE_NEVER)) as u8;
         self.dues.iter().filter(|&&d| d > now).count()
     }
 }
 
 /// The latest due step a candidate can have (a removed body's: not read
-/// again before its UAV's list is rebuilt, unless that takes 255 steps).
+/// again before its UAV's list is rebuilt, or its dues rebased).
 pub(crate) const DUE_NEVER: u8 = u8::MAX;
+
+/// How far the guidance lets [`Neighbors::due_base`] fall behind the
+/// current step before it moves it up (due steps are at most this plus 33
+/// from it, well within a byte).
+pub(crate) const DUE_REBASE: u64 = 64;
 
 /// The rapier handle of a body (added by the plugin): its ball collider, a
 /// standalone one (no rigid body; see the `sim` module's "Bodies").

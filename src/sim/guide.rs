@@ -70,7 +70,7 @@ use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::*;
 
 use super::components::{
-    DUE_NEVER, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
+    DUE_NEVER, DUE_REBASE, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
 };
 use super::convert::to_na;
 use super::{GainPolicy, Physics, SimConfig, SimEventKind};
@@ -134,7 +134,8 @@ pub fn sense_neighbors(
         // bodies were inserted (a slot may hold a new body)
         let keep = cand.generation == physics.generation;
         cand.generation = physics.generation;
-        let base = std::mem::replace(&mut cand.base, step);
+        cand.base = step;
+        let base = std::mem::replace(&mut cand.due_base, step);
         if g.mode == Mode::Arrived || all_pairs {
             cand.leaves.clear();
             cand.dues.clear();
@@ -449,10 +450,17 @@ pub fn guide_uavs(
             nb.still = !moved;
             slots.clear();
             let range = cfg.sensing_range;
-            // steps since the candidates' base (the lists are rebuilt
-            // every `sense_every` steps; from 255 on, every candidate is
-            // read every step)
-            let now = (step - nb.base).min(u64::from(DUE_NEVER)) as u8;
+            // steps since the due steps' base (the lists, and their base,
+            // are renewed every `sense_every` steps; when that is long, or
+            // the clock runs on without sensing, the base moves up here)
+            if step.saturating_sub(nb.due_base) >= DUE_REBASE {
+                let shift = (step - nb.due_base).min(u64::from(DUE_NEVER)) as u8;
+                for d in &mut nb.dues {
+                    *d = d.saturating_sub(shift);
+                }
+                nb.due_base = step;
+            }
+            let now = step.saturating_sub(nb.due_base) as u8;
             let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
             for (k, (due, &leaf)) in nb.dues.iter_mut().zip(&nb.leaves).enumerate() {
                 if *due > now {
@@ -1457,6 +1465,38 @@ mod tests {
 
     /// The window search finds the longest of [`WINDOWS`] that holds, for
     /// every threshold.
+    /// The due steps keep fitting their byte when the clock runs on with
+    /// no new lists (the guidance alone on a frozen scene, as the
+    /// avoidance benchmark runs it, or a long `sense_every`): after 600
+    /// steps most candidates are still certified, not all read every step.
+    #[test]
+    fn the_schedule_outlives_its_lists() {
+        let (mut world, mut schedule) = crossing(200, 20, 1350.0);
+        for _ in 0..30 {
+            schedule.run(&mut world);
+        }
+        let mut guide = Schedule::default();
+        guide.add_systems(guide_uavs);
+        let certified = |world: &mut World| {
+            let step = world.resource::<SimClock>().step;
+            let mut q = world.query::<&Neighbors>();
+            let (c, n) = q.iter(world).fold((0, 0), |(c, n), nb| {
+                (c + nb.certified_beyond(step), n + nb.candidates())
+            });
+            c as f64 / n.max(1) as f64
+        };
+        let at_start = certified(&mut world);
+        for _ in 0..600 {
+            guide.run(&mut world);
+            world.resource_mut::<SimClock>().step += 1;
+        }
+        let at_end = certified(&mut world);
+        assert!(
+            at_start > 0.8 && at_end > 0.8,
+            "certified {at_start:.3} at the start, {at_end:.3} after 600 steps"
+        );
+    }
+
     #[test]
     fn longest_window_is_the_longest_that_holds() {
         for limit in 0..100 {
@@ -1506,7 +1546,7 @@ mod tests {
                 if g.mode == Mode::Arrived {
                     continue;
                 }
-                let now = clock.step - nb.base;
+                let now = clock.step - nb.due_base;
                 for (&leaf, &due) in nb.leaves.iter().zip(&nb.dues) {
                     let Some(n) = physics.sensed(leaf) else {
                         continue;
@@ -1528,7 +1568,7 @@ mod tests {
                             && !collision_predicted(&to_na(los), &to_na(rel), rp, cfg.horizon),
                         "step {}: {me} certified {n:?} until {} but it is a threat",
                         clock.step,
-                        nb.base + u64::from(due)
+                        nb.due_base + u64::from(due)
                     );
                     checked.0 += 1;
                 }
@@ -1580,7 +1620,7 @@ mod tests {
                 if !still || v == m.velocity || g.mode == Mode::Arrived {
                     continue;
                 }
-                let now = clock.step - nb.base;
+                let now = clock.step - nb.due_base;
                 for &due in nb.dues.iter().filter(|&&d| d != DUE_NEVER) {
                     let w = u64::from(due) - (now + 1);
                     assert!(
