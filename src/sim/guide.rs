@@ -239,8 +239,7 @@ pub fn sense_neighbors(
                 p.dues.clear();
                 let fits = |cap: usize| n <= cap && 4 * n > cap;
                 if fits(p.leaves.capacity()) && fits(p.dues.capacity()) {
-                    p.leaves.extend(fresh.iter().map(|f| f.0));
-                    p.dues.extend(fresh.iter().map(|f| f.1));
+                    unzip_into(&fresh, &mut p.leaves, &mut p.dues);
                 } else {
                     p.grown = Some(fresh.clone());
                 }
@@ -260,13 +259,11 @@ pub fn sense_neighbors(
                     }
                     Some(grown) => {
                         let cap = grown.len().next_power_of_two();
-                        let mut leaves = Vec::with_capacity(cap);
-                        let mut dues = Vec::with_capacity(cap);
-                        leaves.extend(grown.iter().map(|f| f.0));
-                        dues.extend(grown.iter().map(|f| f.1));
                         // (the old lists freed with the others, below)
-                        cand.leaves = leaves;
-                        cand.dues = dues;
+                        let nb = &mut *cand;
+                        nb.leaves = Vec::with_capacity(cap);
+                        nb.dues = Vec::with_capacity(cap);
+                        unzip_into(grown, &mut nb.leaves, &mut nb.dues);
                     }
                 }
                 next.next();
@@ -291,6 +288,12 @@ fn sense_reach(cfg: &SimConfig, max_speed: f64) -> f64 {
     } else {
         cfg.sensing_range
     }
+}
+
+/// Appends the (leaf, due step) pairs to a candidate list's two halves.
+fn unzip_into(pairs: &[(u32, u8)], leaves: &mut Vec<u32>, dues: &mut Vec<u8>) {
+    leaves.extend(pairs.iter().map(|p| p.0));
+    dues.extend(pairs.iter().map(|p| p.1));
 }
 
 /// UAVs per BVH descent in [`sense_neighbors`].
@@ -333,9 +336,8 @@ pub struct Pending {
     /// The new candidates (leaf, due step) when they do not fit in its
     /// lists (or fill less than a quarter of them): they get new lists,
     /// allocated (to a power of two) in query order with all others that
-    /// changed. The guidance
-    /// reads the lists in query order and runs faster when they lie in that
-    /// order in memory: lists reallocated while searching (in group order)
+    /// changed. The guidance reads the lists in query order and runs
+    /// faster when they lie in that order in memory: lists reallocated while searching (in group order)
     /// cost it half as much time again in the 10 000-UAV crossing, and in
     /// the 10 000-UAV sphere, where the lists grow as the UAVs converge,
     /// lists reallocated one by one (each taking the hole the last freed)
