@@ -558,18 +558,22 @@ mod tests {
         assert!(c.miss_distance > rp);
     }
 
+    /// A seeded xorshift generator of uniform numbers in [−1, 1).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        }
+    }
+
     /// Random encounters under random accelerations bounded by A: a pair
     /// certified for τ is never predicted a threat within τ (trapezoidal
     /// steps, as the plugin integrates).
     #[test]
     fn certificate_is_never_wrong_under_bounded_acceleration() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = uniform(0x9e37_79b9_7f4a_7c15);
         let (dt, horizon, rp, a) = (0.05, 6.0, 20.0, 60.0);
         let (mut certified, mut checked) = (0, 0);
         for _ in 0..20_000 {
@@ -609,13 +613,7 @@ mod tests {
     /// states (closing, receding, beyond the horizon, inside R_p, at rest).
     #[test]
     fn predicted_or_window_is_the_two_computed_apart() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rnd = uniform(0x2545_f491_4f6c_dd1d);
         let (horizon, rp, a) = (6.0, 20.0, 37.0);
         let mut predicted = 0;
         for i in 0..50_000 {

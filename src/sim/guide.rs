@@ -1674,29 +1674,26 @@ mod tests {
             }
             let own = Physics::slot(h.collider) as u32;
             let p = m.position;
+            // another body of the plugin's, its centre within reach
+            let within_reach = |&l: &u32| {
+                l != own
+                    && physics
+                        .sensed(l)
+                        .is_some_and(|n| (n.position - p).length_squared() <= reach * reach)
+            };
             let expected: Vec<u32> = bvh
                 .leaves(|node: &BvhNode| {
                     let b = node.aabb();
                     let d = (b.mins - p).max(DVec3::ZERO) + (p - b.maxs).max(DVec3::ZERO);
                     d.length_squared() <= reach * reach
                 })
-                .filter(|&l| {
-                    l != own
-                        && physics
-                            .sensed(l)
-                            .is_some_and(|n| (n.position - p).length_squared() <= reach * reach)
-                })
+                .filter(within_reach)
                 .collect();
             let got = nb.leaves.clone();
             assert_eq!(got, expected, "UAV at {p}");
             // and that is every body within reach (all pairs)
             let mut all: Vec<u32> = (0..physics.table.len() as u32)
-                .filter(|&l| {
-                    l != own
-                        && physics
-                            .sensed(l)
-                            .is_some_and(|n| (n.position - p).length_squared() <= reach * reach)
-                })
+                .filter(within_reach)
                 .collect();
             let mut sorted = got.clone();
             sorted.sort_unstable();
