@@ -367,15 +367,15 @@ pub fn predicted_or_window(
     if !excluded && cross2 < expanded_radius * expanded_radius * v2 {
         return None;
     }
-    Some(ThreatFreeWindow {
-        rp: expanded_radius * (1.0 + 1e-6) + 1e-9,
-        horizon: horizon * (1.0 + 1e-6),
-        accel: rel_accel,
-        rho: los.norm(),
-        speed: v2.sqrt(),
-        cross: cross2.sqrt(),
-        dot: b,
-    })
+    Some(ThreatFreeWindow::from_products(
+        los.norm(),
+        v2.sqrt(),
+        cross2.sqrt(),
+        b,
+        expanded_radius,
+        horizon,
+        rel_accel,
+    ))
 }
 
 /// [`collision_impossible_within`] for one state and several windows: the
@@ -401,14 +401,36 @@ impl ThreatFreeWindow {
         horizon: f64,
         rel_accel: f64,
     ) -> Self {
+        Self::from_products(
+            los.norm(),
+            rel_velocity.norm(),
+            los.cross(rel_velocity).norm(),
+            los.dot(rel_velocity),
+            expanded_radius,
+            horizon,
+            rel_accel,
+        )
+    }
+
+    /// From |LOS|, |v_rel|, |LOS × v_rel| and LOS · v_rel; R_p and the
+    /// horizon get their rounding margins here.
+    fn from_products(
+        rho: f64,
+        speed: f64,
+        cross: f64,
+        dot: f64,
+        expanded_radius: f64,
+        horizon: f64,
+        rel_accel: f64,
+    ) -> Self {
         Self {
             rp: expanded_radius * (1.0 + 1e-6) + 1e-9,
             horizon: horizon * (1.0 + 1e-6),
             accel: rel_accel,
-            rho: los.norm(),
-            speed: rel_velocity.norm(),
-            cross: los.cross(rel_velocity).norm(),
-            dot: los.dot(rel_velocity),
+            rho,
+            speed,
+            cross,
+            dot,
         }
     }
 
