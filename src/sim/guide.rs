@@ -512,7 +512,8 @@ pub fn guide_uavs(
                 &mut sensed,
                 &mut g,
                 cfg,
-                Some((skips, rel_accel)),
+                Some(skips),
+                rel_accel,
             );
             for (&k, &skip) in slots.iter().zip(skips.iter()) {
                 nb.dues[k] = due_after(skip);
@@ -643,15 +644,26 @@ pub fn guide_one(
         g,
         cfg,
         None,
+        0.0,
     );
 }
 
 /// [`guide_one`] evaluating the threats among `neighbors` (all sensed
 /// bodies but those certified threat-free), with every sensed body in
 /// `all`; with `schedule`, each neighbour the cone test clears gets its
-/// certified steps there (relative acceleration bound, m/s²). `v_uav` is
+/// certified steps there under the relative acceleration bound `rel_accel`
+/// (m/s²; unused without a schedule, where callers pass 0). `v_uav` is
 /// `flight.velocity()`, computed once by the caller (trigonometry is a large
 /// part of a cruising UAV's cost).
+///
+/// The bound is an argument of its own, always initialised, rather than part
+/// of the `Option`: the compiler computes the certificates' per-window
+/// products before the neighbour loop whether or not a schedule is given,
+/// and from the undefined payload of a `None` those products were subnormal
+/// numbers, each multiplication a microcode assist of ~100 cycles on Intel
+/// cores — `guide_one` took 1.2 µs instead of 0.4 per crossing-flow UAV
+/// (found with `perf annotate` on the bare-list avoidance benchmark; setting
+/// flush-to-zero removed the whole difference).
 #[allow(clippy::too_many_arguments)]
 fn guide_core(
     me: Entity,
@@ -663,7 +675,8 @@ fn guide_core(
     all: &mut AllSensed<'_>,
     g: &mut Guidance,
     cfg: &SimConfig,
-    mut schedule: Option<(&mut Vec<u32>, f64)>,
+    mut schedule: Option<&mut Vec<u32>>,
+    rel_accel: f64,
 ) {
     // the current manoeuvre already made its threat safe last step
     let current_handled = matches!(
@@ -719,8 +732,8 @@ fn guide_core(
         // (or the current one) need the full decomposition.
         if g.threat != Some(n.entity) && d2 > rp * rp {
             let (los, rel) = (to_na(los), to_na(v_uav - n.velocity));
-            if let Some((skips, rel_accel)) = schedule.as_mut() {
-                if let Some(w) = predicted_or_window(&los, &rel, rp, cfg.horizon, *rel_accel) {
+            if let Some(skips) = schedule.as_mut() {
+                if let Some(w) = predicted_or_window(&los, &rel, rp, cfg.horizon, rel_accel) {
                     skips[i] = longest_window(|k| w.holds(f64::from(k) * cfg.dt));
                     continue;
                 }
