@@ -464,28 +464,34 @@ pub fn guide_uavs(
             }
             let now = step.saturating_sub(nb.due_base) as u8;
             let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
-            for (k, (due, &leaf)) in nb.dues.iter_mut().zip(&nb.leaves).enumerate() {
-                if *due > now {
-                    continue;
-                }
-                let Some(n) = physics.sensed(leaf) else {
-                    // a removed body (a new one in its slot rebuilds the list)
-                    *due = DUE_NEVER;
-                    continue;
-                };
-                let d2 = (n.position - motion.position).length_squared();
-                if d2 <= range * range {
-                    eval.push(*n);
-                    slots.push(k);
-                } else {
-                    // out of range: not read again until it may be within it
-                    let s = (v_uav - n.velocity).length();
-                    let d = d2.sqrt();
-                    let skip = longest_window(|k| {
-                        let t = f64::from(k) * cfg.dt;
-                        d - s * t - 0.5 * rel_accel * t * t > range
-                    });
-                    *due = due_after(skip);
+            // sixteen due steps compared at once, then the few due walked
+            // in increasing order (about 3 of 91 in the crossing scene)
+            for lo in (0..nb.dues.len()).step_by(DUE_BLOCK) {
+                let hi = (lo + DUE_BLOCK).min(nb.dues.len());
+                let mut mask = due_mask(&nb.dues[lo..hi], now);
+                while mask != 0 {
+                    let k = lo + mask.trailing_zeros() as usize;
+                    mask &= mask - 1;
+                    let (due, leaf) = (&mut nb.dues[k], nb.leaves[k]);
+                    let Some(n) = physics.sensed(leaf) else {
+                        // a removed body (a new one in its slot rebuilds the list)
+                        *due = DUE_NEVER;
+                        continue;
+                    };
+                    let d2 = (n.position - motion.position).length_squared();
+                    if d2 <= range * range {
+                        eval.push(*n);
+                        slots.push(k);
+                    } else {
+                        // out of range: not read again until it may be within it
+                        let s = (v_uav - n.velocity).length();
+                        let d = d2.sqrt();
+                        let skip = longest_window(|k| {
+                            let t = f64::from(k) * cfg.dt;
+                            d - s * t - 0.5 * rel_accel * t * t > range
+                        });
+                        *due = due_after(skip);
+                    }
                 }
             }
             if eval.is_empty() && at_rest(uav, motion, v_uav, &g, cfg) {
@@ -520,6 +526,41 @@ pub fn guide_uavs(
             }
         },
     );
+}
+
+/// The due steps compared at once by [`guide_uavs`]'s scan.
+const DUE_BLOCK: usize = 16;
+
+/// Bit `j` set when `block[j] <= now` (at most [`DUE_BLOCK`] entries). On
+/// x86_64 a full block is one SSE2 compare and byte mask (SSE2 is part of
+/// that target's baseline): 100 fewer instructions per UAV-step in the
+/// 10 000-UAV crossing than the byte-by-byte scan, which the compiler did
+/// not vectorise (a fixed-length fold took 100 more).
+#[inline]
+fn due_mask(block: &[u8], now: u8) -> u32 {
+    #[cfg(target_arch = "x86_64")]
+    if let Ok(full) = <&[u8; DUE_BLOCK]>::try_from(block) {
+        use std::arch::x86_64::{
+            _mm_cmpeq_epi8, _mm_loadu_si128, _mm_max_epu8, _mm_movemask_epi8, _mm_set1_epi8,
+        };
+        // SAFETY: SSE2 is always available on x86_64; the unaligned load
+        // reads exactly the 16 bytes of `full`.
+        return unsafe {
+            let d = _mm_loadu_si128(full.as_ptr().cast());
+            let n = _mm_set1_epi8(now as i8);
+            // d <= now (unsigned) exactly when max(d, now) == now
+            _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(d, n), n)) as u32
+        };
+    }
+    scalar_due_mask(block, now)
+}
+
+/// [`due_mask`] byte by byte.
+fn scalar_due_mask(block: &[u8], now: u8) -> u32 {
+    block
+        .iter()
+        .enumerate()
+        .fold(0, |m, (j, &d)| m | (u32::from(d <= now) << j))
 }
 
 /// Per-thread buffers of [`guide_uavs`].
@@ -1510,6 +1551,28 @@ mod tests {
             at_start > 0.8 && at_end > 0.8,
             "certified {at_start:.3} at the start, {at_end:.3} after 600 steps"
         );
+    }
+
+    #[test]
+    fn due_masks_match_the_byte_scan() {
+        // every `now`, blocks of every length, with values spread over the
+        // byte's range (0 and DUE_NEVER among them)
+        for now in 0..=u8::MAX {
+            for p in 0..68u32 {
+                let len = p as usize % (DUE_BLOCK + 1);
+                let block: Vec<u8> = (0..len as u32)
+                    .map(|j| match (j + p) % 7 {
+                        0 => 0,
+                        1 => DUE_NEVER,
+                        _ => ((j * 97 + p * 31) % 256) as u8,
+                    })
+                    .collect();
+                let mask = due_mask(&block, now);
+                let bits: Vec<usize> = (0..32).filter(|&j| mask >> j & 1 == 1).collect();
+                let scan: Vec<usize> = (0..len).filter(|&j| block[j] <= now).collect();
+                assert_eq!(bits, scan, "{block:?} {now}");
+            }
+        }
     }
 
     #[test]
