@@ -172,8 +172,10 @@ pub fn sense_neighbors(
         .next_multiple_of(SENSE_GROUP);
     let table_len = physics.table.len();
     pending.par_chunk_map_mut(pool, chunk, |_, part| {
-        // a map from slot to due step, all zero between uses
-        let mut old = vec![0u64; table_len];
+        // a map from slot to the steps until its due step (capped at
+        // DUE_NEVER; 0, due now, for the bodies not on the old list), all
+        // zero between uses: one byte a body, so that it stays in cache
+        let mut old = vec![0u8; table_len];
         let mut shared: Vec<(u32, DVec3)> = Vec::new();
         let mut fresh: Vec<(u32, u8)> = Vec::new();
         for group in part.chunks_mut(SENSE_GROUP) {
@@ -201,7 +203,9 @@ pub fn sense_neighbors(
                 if p.keep {
                     for (&leaf, &due) in p.leaves.iter().zip(&p.dues) {
                         if let Some(o) = old.get_mut(leaf as usize) {
-                            *o = p.base + u64::from(due);
+                            *o = (p.base + u64::from(due))
+                                .saturating_sub(step)
+                                .min(u64::from(DUE_NEVER)) as u8;
                         }
                     }
                 }
@@ -215,9 +219,7 @@ pub fn sense_neighbors(
                         .map(|&(leaf, _)| {
                             // (0: due now)
                             let due = if p.keep {
-                                old.get(leaf as usize)
-                                    .map_or(0, |o| o.saturating_sub(step))
-                                    .min(u64::from(DUE_NEVER)) as u8
+                                old.get(leaf as usize).copied().unwrap_or(0)
                             } else {
                                 0
                             };
