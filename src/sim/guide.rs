@@ -178,6 +178,8 @@ pub fn sense_neighbors(
         let mut old = vec![0u8; table_len];
         let mut shared: Vec<(u32, DVec3)> = Vec::new();
         let mut fresh: Vec<(u32, u8)> = Vec::new();
+        // each group member's bodies within reach
+        let mut members: [Vec<u32>; SENSE_GROUP] = Default::default();
         for group in part.chunks_mut(SENSE_GROUP) {
             let (mut lo, mut hi) = (group[0].position, group[0].position);
             for p in group.iter() {
@@ -197,9 +199,37 @@ pub fn sense_neighbors(
                 bvh.leaves(near_group)
                     .filter_map(|leaf| Some((leaf, physics.sensed(leaf)?.position))),
             );
-            for p in group.iter_mut() {
-                // each member's own test: the body's centre within reach
-                // (what the guidance senses is its centre's distance)
+            // each member's own test, the body's centre within reach (what
+            // the guidance senses is its centre's distance), for the whole
+            // group at once: each shared body read once, its distances to
+            // the members side by side (unused members far away)
+            let mut centres = [[f64::INFINITY; SENSE_GROUP]; 3];
+            let mut own = [u32::MAX; SENSE_GROUP];
+            for (j, p) in group.iter().enumerate() {
+                (centres[0][j], centres[1][j], centres[2][j]) =
+                    (p.position.x, p.position.y, p.position.z);
+                own[j] = p.own;
+            }
+            for m in members.iter_mut() {
+                m.clear();
+            }
+            for &(leaf, c) in &shared {
+                let mut mask = 0u32;
+                for j in 0..SENSE_GROUP {
+                    let (dx, dy, dz) = (
+                        c.x - centres[0][j],
+                        c.y - centres[1][j],
+                        c.z - centres[2][j],
+                    );
+                    let near = dx * dx + dy * dy + dz * dz <= r2;
+                    mask |= u32::from(near & (leaf != own[j])) << j;
+                }
+                while mask != 0 {
+                    members[mask.trailing_zeros() as usize].push(leaf);
+                    mask &= mask - 1;
+                }
+            }
+            for (p, near) in group.iter_mut().zip(&members) {
                 if p.keep {
                     for (&leaf, &due) in p.leaves.iter().zip(&p.dues) {
                         if let Some(o) = old.get_mut(leaf as usize) {
@@ -210,22 +240,15 @@ pub fn sense_neighbors(
                     }
                 }
                 fresh.clear();
-                fresh.extend(
-                    shared
-                        .iter()
-                        .filter(|&&(leaf, centre)| {
-                            leaf != p.own && (centre - p.position).length_squared() <= r2
-                        })
-                        .map(|&(leaf, _)| {
-                            // (0: due now)
-                            let due = if p.keep {
-                                old.get(leaf as usize).copied().unwrap_or(0)
-                            } else {
-                                0
-                            };
-                            (leaf, due)
-                        }),
-                );
+                fresh.extend(near.iter().map(|&leaf| {
+                    // (0: due now)
+                    let due = if p.keep {
+                        old.get(leaf as usize).copied().unwrap_or(0)
+                    } else {
+                        0
+                    };
+                    (leaf, due)
+                }));
                 if p.keep {
                     for &leaf in &p.leaves {
                         if let Some(o) = old.get_mut(leaf as usize) {
