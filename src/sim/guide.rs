@@ -197,7 +197,7 @@ pub fn sense_neighbors(
             // collider added to the rapier world from outside)
             shared.extend(
                 bvh.leaves(near_group)
-                    .filter_map(|leaf| Some((leaf, physics.sensed(leaf)?.position))),
+                    .filter_map(|leaf| Some((leaf, physics.sensed_centre(leaf)?))),
             );
             // each member's own test, the body's centre within reach (what
             // the guidance senses is its centre's distance), for the whole

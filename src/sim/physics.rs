@@ -34,6 +34,10 @@ pub struct Physics {
     /// BVH's leaves): kept up to date at creation, removal and writeback so
     /// that sensing touches neither the body nor the collider sets.
     pub(crate) table: Vec<Option<Neighbor>>,
+    /// Each table entry's position alone (NaN where there is no body): the
+    /// BVH search reads a body's centre in 24 bytes instead of its 88-byte
+    /// record.
+    centres: Vec<DVec3>,
     /// Bodies inserted so far: a candidate list older than an insertion may
     /// miss the new body and is rebuilt.
     pub(crate) generation: u64,
@@ -58,6 +62,7 @@ impl Physics {
             world,
             handles: HashMap::new(),
             table: Vec::new(),
+            centres: Vec::new(),
             generation: 0,
             max_speed: 0.0,
             accel_bound: 0.0,
@@ -103,7 +108,9 @@ impl Physics {
         let slot = Self::slot(collider);
         if self.table.len() <= slot {
             self.table.resize(slot + 1, None);
+            self.centres.resize(slot + 1, DVec3::NAN);
         }
+        self.centres[slot] = position;
         self.table[slot] = Some(Neighbor {
             entity,
             position,
@@ -119,6 +126,7 @@ impl Physics {
         if let Some(h) = self.handles.remove(&entity) {
             self.world.remove_collider(h.collider);
             self.table[Self::slot(h.collider)] = None;
+            self.centres[Self::slot(h.collider)] = DVec3::NAN;
         }
     }
 
@@ -137,6 +145,14 @@ impl Physics {
     /// The sensing record of the body behind a BVH leaf.
     pub(crate) fn sensed(&self, leaf: u32) -> Option<&Neighbor> {
         self.table.get(leaf as usize).and_then(Option::as_ref)
+    }
+
+    /// The centre of the body behind a BVH leaf, as in [`Self::sensed`].
+    pub(crate) fn sensed_centre(&self, leaf: u32) -> Option<DVec3> {
+        self.centres
+            .get(leaf as usize)
+            .copied()
+            .filter(|c| !c.x.is_nan())
     }
 }
 
@@ -467,8 +483,10 @@ pub(crate) fn write_back(
     let max_dv = physics.accel_bound * physics.world.integration_parameters.dt * (1.0 - 1e-9);
     let mut jolt = false;
     for (h, m, g) in &q {
-        if let Some(n) = physics.table[Physics::slot(h.collider)].as_mut() {
+        let slot = Physics::slot(h.collider);
+        if let Some(n) = physics.table[slot].as_mut() {
             n.position = m.position;
+            physics.centres[slot] = m.position;
             jolt |= (m.velocity - n.velocity).length() > max_dv;
             n.velocity = m.velocity;
             n.intent = g.filter(|g| g.mode == Mode::Avoiding).and_then(|g| {
