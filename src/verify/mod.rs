@@ -10,10 +10,10 @@
 //!
 //! 1. candidate pairs (a UAV and any other body) come from a parry BVH
 //!    over each body's sphere swept along its motion since the previous
-//!    sample (kept from sample to sample: leaves updated, refitted,
-//!    incrementally optimised; rebuilt when the bodies change), queried
-//!    with each UAV's swept sphere grown by [`VerifyConfig::radius`] —
-//!    never all pairs;
+//!    sample, its box grown by half of [`VerifyConfig::radius`] (kept from
+//!    sample to sample: leaves updated, refitted, incrementally optimised;
+//!    rebuilt when the bodies change): the pairs of overlapping leaves, from
+//!    one traversal of the tree against itself — never all pairs;
 //! 2. for each pair within the verification radius: parry's `contact`
 //!    query gives the signed surface gap at the sample; the minimum is
 //!    refined inside the interval by the closest approach of the two
@@ -63,9 +63,9 @@ impl Hasher for IdHasher {
 type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
 
 use glam::DVec3;
-use rapier3d_f64::parry::bounding_volume::{Aabb, BoundingVolume};
+use rapier3d_f64::parry::bounding_volume::Aabb;
 use rapier3d_f64::parry::math::Pose;
-use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhNode, BvhWorkspace};
+use rapier3d_f64::parry::partitioning::{Bvh, BvhBuildStrategy, BvhWorkspace};
 use rapier3d_f64::parry::query::{self, ShapeCastOptions};
 use rapier3d_f64::parry::shape::Ball;
 
@@ -173,17 +173,20 @@ pub struct Verifier {
     previous_ids: Vec<u64>,
     previous_positions: Vec<DVec3>,
     previous_time: Option<f64>,
-    /// The swept-sphere BVH of the last sample, leaf i = body i. When a
-    /// sample has the same bodies in the same order (the usual case), its
-    /// leaves are updated and the tree refitted and incrementally
-    /// optimised instead of rebuilt (a rebuild was 30 % of a 10 000-UAV
-    /// step); the candidate pairs are the same either way (an exact box
-    /// test decides them, the tree only prunes).
+    /// The swept-sphere BVH of the last sample, leaf i = body i, each box
+    /// grown by half the verification radius: two leaves overlap when the
+    /// swept spheres come within the radius. When a sample has the same
+    /// bodies in the same order (the usual case), its leaves are updated
+    /// and the tree refitted and incrementally optimised instead of
+    /// rebuilt (a rebuild was 30 % of a 10 000-UAV step); the candidate
+    /// pairs are the same either way (an exact box test decides them, the
+    /// tree only prunes).
     tree: Bvh,
     workspace: BvhWorkspace,
     /// Reused per-sample buffers.
     starts: Vec<DVec3>,
     boxes: Vec<Aabb>,
+    pairs: Vec<(u32, u32)>,
     encounters: IdMap<(u64, u64), EncounterRecord>,
     /// Candidate pairs examined so far (for cost reporting).
     pub pairs_examined: u64,
@@ -247,8 +250,9 @@ impl Verifier {
         }
         let mut boxes = std::mem::take(&mut self.boxes);
         boxes.clear();
+        let half = 0.5 * self.config.radius;
         boxes.extend(bodies.iter().zip(&starts).map(|(b, s)| {
-            let r = DVec3::splat(b.radius);
+            let r = DVec3::splat(b.radius + half);
             Aabb::new(s.min(b.position) - r, s.max(b.position) + r)
         }));
         if same_bodies && !bodies.is_empty() {
@@ -260,25 +264,30 @@ impl Verifier {
         } else {
             self.tree = Bvh::from_leaves(BvhBuildStrategy::default(), &boxes);
         }
-        let tree = std::mem::take(&mut self.tree);
-        for (i, a) in bodies.iter().enumerate() {
-            if !a.is_uav {
-                continue;
-            }
-            // the UAV's swept sphere, grown by the verification radius
-            let qa = boxes[i].loosened(self.config.radius);
-            let near = |node: &BvhNode| node.aabb().intersects(&qa);
-            for j in tree.leaves(near) {
-                let j = j as usize;
-                let b = &bodies[j];
-                if j == i || (b.is_uav && b.id < a.id) {
-                    continue; // UAV pairs once, from the lower id
-                }
-                self.pairs_examined += 1;
-                self.examine(t, dt, a, starts[i], b, starts[j]);
-            }
+        // the overlapping leaves, each pair once (one traversal of the tree
+        // against itself; a descent per UAV cost 20 % of a verified
+        // 10 000-UAV step), examined from its UAV (UAV pairs from the
+        // lower id); pairs without a UAV are not encounters
+        let mut pairs = std::mem::take(&mut self.pairs);
+        pairs.clear();
+        self.tree
+            .traverse_bvtt_single_tree::<false>(&mut self.workspace, &mut |i, j| {
+                pairs.push((i, j));
+            });
+        for &(i, j) in &pairs {
+            let (i, j) = (i as usize, j as usize);
+            let (a, b) = (&bodies[i], &bodies[j]);
+            let (i, j) = match (a.is_uav, b.is_uav) {
+                (true, true) if a.id < b.id => (i, j),
+                (true, true) => (j, i),
+                (true, false) => (i, j),
+                (false, true) => (j, i),
+                (false, false) => continue,
+            };
+            self.pairs_examined += 1;
+            self.examine(t, dt, &bodies[i], starts[i], &bodies[j], starts[j]);
         }
-        self.tree = tree;
+        self.pairs = pairs;
         if !same_bodies {
             self.previous_ids.clear();
             self.previous_ids.extend(bodies.iter().map(|b| b.id));
