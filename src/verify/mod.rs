@@ -590,4 +590,64 @@ mod tests {
         assert_eq!(a.records(), b.records());
         assert_eq!(a.pairs_examined, b.pairs_examined);
     }
+    /// The encounters are exactly the pairs with a UAV that came within
+    /// the verification radius, found by brute force over every pair (the
+    /// tree only prunes): sampled distances and the closest approach of
+    /// the straight motions between samples, pairs within a millimetre of
+    /// the radius left out as undecidable by rounding.
+    #[test]
+    fn encounters_are_the_pairs_within_the_radius() {
+        let cfg = VerifyConfig::default();
+        let mut ver = Verifier::new(cfg);
+        let dt = 0.5;
+        let n = 150u64;
+        let at = |i: u64, t: f64| {
+            let f = i as f64;
+            let p = DVec3::new((f * 37.0) % 900.0, (f * 53.0) % 700.0, (f * 11.0) % 90.0);
+            let v = DVec3::new((f * 0.7).sin(), (f * 1.3).cos(), (f * 0.3).sin() * 0.2) * 15.0;
+            (p + v * t, v, 3.0 + f % 4.0)
+        };
+        let mut expect = std::collections::BTreeSet::new();
+        let mut borderline = std::collections::BTreeSet::new();
+        for k in 0..40 {
+            let t = k as f64 * dt;
+            let bodies: Vec<BodySample> = (0..n)
+                .map(|i| {
+                    let (p, v, r) = at(i, t);
+                    body(i, p, v, r, i % 3 != 0)
+                })
+                .collect();
+            ver.observe(t, &bodies);
+            for a in &bodies {
+                for b in &bodies {
+                    if !a.is_uav || a.id == b.id || (b.is_uav && b.id < a.id) {
+                        continue;
+                    }
+                    let mut d = (b.position - a.position).length();
+                    if k > 0 {
+                        let (a0, b0) = (at(a.id, t - dt).0, at(b.id, t - dt).0);
+                        let (rel0, drel) = (b0 - a0, (b.position - b0) - (a.position - a0));
+                        let s = (-rel0.dot(drel) / drel.length_squared()).clamp(0.0, 1.0);
+                        d = d.min((rel0 + drel * s).length());
+                    }
+                    let clearance = d - a.radius - b.radius;
+                    if (clearance - cfg.radius).abs() < 1e-3 {
+                        borderline.insert((a.id, b.id));
+                    } else if clearance < cfg.radius {
+                        expect.insert((a.id, b.id));
+                    }
+                }
+            }
+        }
+        let found: std::collections::BTreeSet<_> = ver
+            .records()
+            .iter()
+            .map(|r| (r.uav, r.other))
+            .filter(|k| !borderline.contains(k))
+            .collect();
+        let expect: std::collections::BTreeSet<_> =
+            expect.difference(&borderline).copied().collect();
+        assert!(expect.len() > 100, "{}", expect.len());
+        assert_eq!(found, expect);
+    }
 }
