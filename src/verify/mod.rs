@@ -590,6 +590,7 @@ mod tests {
         assert_eq!(a.records(), b.records());
         assert_eq!(a.pairs_examined, b.pairs_examined);
     }
+
     /// The encounters are exactly the pairs with a UAV that came within
     /// the verification radius, found by brute force over every pair (the
     /// tree only prunes): sampled distances and the closest approach of
