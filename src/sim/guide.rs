@@ -726,10 +726,10 @@ pub fn guide_one(
 /// of the `Option`: the compiler computes the certificates' per-window
 /// products before the neighbour loop whether or not a schedule is given,
 /// and from the undefined payload of a `None` those products were subnormal
-/// numbers, each multiplication a microcode assist of ~100 cycles on Intel
-/// cores — `guide_one` took 1.2 µs instead of 0.4 per crossing-flow UAV
-/// (found with `perf annotate` on the bare-list avoidance benchmark; setting
-/// flush-to-zero removed the whole difference).
+/// numbers, each multiplication a microcode assist of a hundred cycles or
+/// more on Intel cores — `guide_one` took 1.2 µs instead of 0.4 per
+/// crossing-flow UAV (found with `perf annotate` on the bare-list avoidance
+/// benchmark; setting flush-to-zero removed the whole difference).
 #[allow(clippy::too_many_arguments)]
 fn guide_core(
     me: Entity,
