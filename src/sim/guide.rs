@@ -362,11 +362,11 @@ pub struct Pending {
     /// lists (or fill less than a quarter of them): they get new lists,
     /// allocated (to a power of two) in query order with all others that
     /// changed. The guidance reads the lists in query order and runs
-    /// faster when they lie in that order in memory: lists reallocated while searching (in group order)
-    /// cost it half as much time again in the 10 000-UAV crossing, and in
-    /// the 10 000-UAV sphere, where the lists grow as the UAVs converge,
-    /// lists reallocated one by one (each taking the hole the last freed)
-    /// nearly twice the time.
+    /// faster when they lie in that order in memory: lists reallocated
+    /// while searching (in group order) cost it half as much time again in
+    /// the 10 000-UAV crossing, and in the 10 000-UAV sphere, where the
+    /// lists grow as the UAVs converge, lists reallocated one by one (each
+    /// taking the hole the last freed) nearly twice the time.
     grown: Option<Vec<(u32, u8)>>,
 }
 
