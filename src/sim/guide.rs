@@ -61,7 +61,7 @@
 //! see the same needed change left and right, both pick right, and they
 //! separate; no deadlock and no mirrored turns into each other.
 
-use bevy_ecs::change_detection::DetectChanges;
+use bevy_ecs::change_detection::{ContiguousMut, DetectChanges, Tick};
 use bevy_ecs::prelude::*;
 use bevy_tasks::ParallelSliceMut;
 use glam::DVec3;
@@ -424,130 +424,171 @@ pub fn guide_uavs(
     let epoch = physics.accel_epoch;
     let actuated = actuated.map(|a| a.0);
     let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
-    q.par_iter_mut().for_each_init(
+    let this_run = ticks.this_run();
+    // one UAV: its components, and the tick its flight state last changed
+    #[allow(clippy::too_many_arguments)]
+    let guide = |sc: &mut Scratch,
+                 me: Entity,
+                 uav: &Uav,
+                 flight: &Flight,
+                 flight_changed: Tick,
+                 motion: &Motion,
+                 nb: &mut Neighbors,
+                 g: &mut Guidance| {
+        let Scratch {
+            eval,
+            slots,
+            skips,
+            all,
+        } = sc;
+        eval.clear();
+        if g.mode == Mode::Arrived || !uav.avoids {
+            guide_one(me, uav, flight, motion, eval, g, cfg);
+            return;
+        }
+        if !schedule {
+            eval.extend(
+                nb.sensed(physics, me, motion.position, cfg.sensing_range)
+                    .copied(),
+            );
+            guide_one(me, uav, flight, motion, eval, g, cfg);
+            return;
+        }
+        // the velocity, without trigonometry when the actuation was the
+        // last to set the flight state (see `Actuated`)
+        let v_uav = match actuated {
+            Some(t) if !flight_changed.is_newer_than(t, this_run) => motion.velocity,
+            _ => flight.velocity(),
+        };
+        // certificates are void after a jolt, a new configuration, or a
+        // flight state changed from outside the plugin
+        let own_jolt = v_uav != motion.velocity
+            && (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
+        // and those that assumed the UAV keeps its velocity, once it
+        // changed (bit for bit: the actuation keeps a cruising UAV's)
+        let moved = v_uav != nb.velocity;
+        if nb.epoch != epoch || cfg_changed || own_jolt || (moved && nb.still) {
+            nb.dues.fill(0);
+            nb.epoch = epoch;
+        }
+        // the bound on the relative acceleration: the neighbour's alone
+        // while the UAV keeps its velocity, both bodies' otherwise
+        let rel_accel = if moved {
+            2.0 * physics.accel_bound
+        } else {
+            physics.accel_bound
+        };
+        nb.velocity = v_uav;
+        nb.still = !moved;
+        slots.clear();
+        let range = cfg.sensing_range;
+        // steps since the due steps' base (the lists, and their base,
+        // are renewed every `sense_every` steps; when that is long, or
+        // the clock runs on without sensing, the base moves up here)
+        if step.saturating_sub(nb.due_base) >= DUE_REBASE {
+            let shift = (step - nb.due_base).min(u64::from(DUE_NEVER)) as u8;
+            for d in &mut nb.dues {
+                *d = d.saturating_sub(shift);
+            }
+            nb.due_base = step;
+        }
+        let now = step.saturating_sub(nb.due_base) as u8;
+        let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
+        // sixteen due steps compared at once, then the few due walked
+        // in increasing order (about 3 of 91 in the crossing scene)
+        for lo in (0..nb.dues.len()).step_by(DUE_BLOCK) {
+            let hi = (lo + DUE_BLOCK).min(nb.dues.len());
+            let mut mask = due_mask(&nb.dues[lo..hi], now);
+            while mask != 0 {
+                let k = lo + mask.trailing_zeros() as usize;
+                mask &= mask - 1;
+                let (due, leaf) = (&mut nb.dues[k], nb.leaves[k]);
+                let Some(n) = physics.sensed(leaf) else {
+                    // a removed body (a new one in its slot rebuilds the list)
+                    *due = DUE_NEVER;
+                    continue;
+                };
+                let d2 = (n.position - motion.position).length_squared();
+                if d2 <= range * range {
+                    eval.push(*n);
+                    slots.push(k);
+                } else {
+                    // out of range: not read again until it may be within it
+                    let s = (v_uav - n.velocity).length();
+                    let d = d2.sqrt();
+                    let skip = longest_window(|k| {
+                        let t = f64::from(k) * cfg.dt;
+                        d - s * t - 0.5 * rel_accel * t * t > range
+                    });
+                    *due = due_after(skip);
+                }
+            }
+        }
+        if eval.is_empty() && at_rest(uav, motion, v_uav, g, cfg) {
+            return;
+        }
+        skips.clear();
+        skips.resize(eval.len(), 0);
+        let mut sensed = AllSensed::Lazy {
+            neighbors: nb,
+            physics,
+            me,
+            position: motion.position,
+            range: cfg.sensing_range,
+            buf: all,
+            filled: false,
+        };
+        guide_core(
+            me,
+            uav,
+            flight,
+            v_uav,
+            motion,
+            eval,
+            &mut sensed,
+            g,
+            cfg,
+            Some(skips),
+            rel_accel,
+        );
+        for (&k, &skip) in slots.iter().zip(skips.iter()) {
+            nb.dues[k] = due_after(skip);
+        }
+    };
+    // Row by row over the tables' columns, so that the next UAV's lists
+    // (its due steps and candidates, on the heap) can be asked for while
+    // this one is guided: fetched only when the scan reached them, they
+    // were its longest waits (the loads of the first due steps and of the
+    // first leaf read, a third of the guidance loop's samples in `perf`,
+    // 10 000-UAV crossing). Every UAV's `Guidance` and `Neighbors` count
+    // as changed each step.
+    let Ok(rows) = q.contiguous_par_iter_mut() else {
+        unreachable!("the guidance's components are stored in tables");
+    };
+    rows.for_each_init(
         Scratch::default,
-        |sc: &mut Scratch, (me, uav, flight, motion, mut nb, mut g)| {
-            let Scratch {
-                eval,
-                slots,
-                skips,
-                all,
-            } = sc;
-            eval.clear();
-            if g.mode == Mode::Arrived || !uav.avoids {
-                guide_one(me, uav, &flight, motion, eval, &mut g, cfg);
-                return;
-            }
-            if !schedule {
-                eval.extend(
-                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
-                        .copied(),
-                );
-                guide_one(me, uav, &flight, motion, eval, &mut g, cfg);
-                return;
-            }
-            let nb = &mut *nb;
-            // the velocity, without trigonometry when the actuation was the
-            // last to set the flight state (see `Actuated`)
-            let v_uav = match actuated {
-                Some(t) if !flight.last_changed().is_newer_than(t, ticks.this_run()) => {
-                    motion.velocity
-                }
-                _ => flight.velocity(),
-            };
-            // certificates are void after a jolt, a new configuration, or a
-            // flight state changed from outside the plugin
-            let own_jolt = v_uav != motion.velocity
-                && (v_uav - motion.velocity).length() > physics.accel_bound * cfg.dt;
-            // and those that assumed the UAV keeps its velocity, once it
-            // changed (bit for bit: the actuation keeps a cruising UAV's)
-            let moved = v_uav != nb.velocity;
-            if nb.epoch != epoch || cfg_changed || own_jolt || (moved && nb.still) {
-                nb.dues.fill(0);
-                nb.epoch = epoch;
-            }
-            // the bound on the relative acceleration: the neighbour's alone
-            // while the UAV keeps its velocity, both bodies' otherwise
-            let rel_accel = if moved {
-                2.0 * physics.accel_bound
-            } else {
-                physics.accel_bound
-            };
-            nb.velocity = v_uav;
-            nb.still = !moved;
-            slots.clear();
-            let range = cfg.sensing_range;
-            // steps since the due steps' base (the lists, and their base,
-            // are renewed every `sense_every` steps; when that is long, or
-            // the clock runs on without sensing, the base moves up here)
-            if step.saturating_sub(nb.due_base) >= DUE_REBASE {
-                let shift = (step - nb.due_base).min(u64::from(DUE_NEVER)) as u8;
-                for d in &mut nb.dues {
-                    *d = d.saturating_sub(shift);
-                }
-                nb.due_base = step;
-            }
-            let now = step.saturating_sub(nb.due_base) as u8;
-            let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
-            // sixteen due steps compared at once, then the few due walked
-            // in increasing order (about 3 of 91 in the crossing scene)
-            for lo in (0..nb.dues.len()).step_by(DUE_BLOCK) {
-                let hi = (lo + DUE_BLOCK).min(nb.dues.len());
-                let mut mask = due_mask(&nb.dues[lo..hi], now);
-                while mask != 0 {
-                    let k = lo + mask.trailing_zeros() as usize;
-                    mask &= mask - 1;
-                    let (due, leaf) = (&mut nb.dues[k], nb.leaves[k]);
-                    let Some(n) = physics.sensed(leaf) else {
-                        // a removed body (a new one in its slot rebuilds the list)
-                        *due = DUE_NEVER;
-                        continue;
-                    };
-                    let d2 = (n.position - motion.position).length_squared();
-                    if d2 <= range * range {
-                        eval.push(*n);
-                        slots.push(k);
-                    } else {
-                        // out of range: not read again until it may be within it
-                        let s = (v_uav - n.velocity).length();
-                        let d = d2.sqrt();
-                        let skip = longest_window(|k| {
-                            let t = f64::from(k) * cfg.dt;
-                            d - s * t - 0.5 * rel_accel * t * t > range
-                        });
-                        *due = due_after(skip);
+        |sc, (mes, uavs, flights, motions, nbs, gs)| {
+            let flight_changed = flights.changed_ticks_slice();
+            let flights = flights.into_inner();
+            let (nbs, _) = ContiguousMut::split(nbs);
+            let (gs, _) = ContiguousMut::split(gs);
+            for i in 0..mes.len() {
+                if let Some(next) = nbs.get(i + 1) {
+                    prefetch(next.dues.as_ptr());
+                    for line in next.leaves.chunks(16) {
+                        prefetch(line.as_ptr());
                     }
                 }
-            }
-            if eval.is_empty() && at_rest(uav, motion, v_uav, &g, cfg) {
-                return;
-            }
-            skips.clear();
-            skips.resize(eval.len(), 0);
-            let mut sensed = AllSensed::Lazy {
-                neighbors: nb,
-                physics,
-                me,
-                position: motion.position,
-                range: cfg.sensing_range,
-                buf: all,
-                filled: false,
-            };
-            guide_core(
-                me,
-                uav,
-                &flight,
-                v_uav,
-                motion,
-                eval,
-                &mut sensed,
-                &mut g,
-                cfg,
-                Some(skips),
-                rel_accel,
-            );
-            for (&k, &skip) in slots.iter().zip(skips.iter()) {
-                nb.dues[k] = due_after(skip);
+                guide(
+                    sc,
+                    mes[i],
+                    &uavs[i],
+                    &flights[i],
+                    flight_changed[i],
+                    &motions[i],
+                    &mut nbs[i],
+                    &mut gs[i],
+                );
             }
         },
     );
@@ -578,6 +619,21 @@ fn due_mask(block: &[u8], now: u8) -> u32 {
         };
     }
     scalar_due_mask(block, now)
+}
+
+/// Asks the processor to fetch the cache line at `p` into its caches (a
+/// hint; nothing on other targets).
+#[inline]
+fn prefetch<T>(p: *const T) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch is only a hint: it never faults, whatever the
+    // address, and reads nothing into the program
+    unsafe {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        _mm_prefetch::<_MM_HINT_T0>(p.cast());
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = p;
 }
 
 /// [`due_mask`] byte by byte.
