@@ -102,7 +102,10 @@ use crate::guidance::{
 /// with a descent each, 1.1–1.5 µs in groups (Sense 0.23 against
 /// 0.11–0.15 µs per UAV-step, BENCHMARKS.md); the summaries of the scenes
 /// are byte-identical. The result does not depend on the grouping, so
-/// groups run in parallel.
+/// groups run in parallel — on the pool's worker threads when there are
+/// two or more, on the calling thread alone when there is one (a scope's
+/// tasks also run on the thread that waits for them: before, the
+/// "one-thread" benchmarks searched on two cores).
 pub fn sense_neighbors(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
@@ -166,12 +169,8 @@ pub fn sense_neighbors(
     }
     pending.sort_unstable_by_key(|p| (p.order, p.seq));
     let pool = bevy_tasks::ComputeTaskPool::get();
-    let chunk = pending
-        .len()
-        .div_ceil(4 * pool.thread_num().max(1))
-        .next_multiple_of(SENSE_GROUP);
     let table_len = physics.table.len();
-    pending.par_chunk_map_mut(pool, chunk, |_, part| {
+    let search = |_, part: &mut [Pending]| {
         // a map from slot to the steps until its due step (capped at
         // DUE_NEVER; 0, due now, for the bodies not on the old list), all
         // zero between uses: one byte a body, so that it stays in cache
@@ -270,7 +269,20 @@ pub fn sense_neighbors(
                 }
             }
         }
-    });
+    };
+    // With one worker thread, on the calling thread: a scope's tasks also
+    // run on the thread that waits for them, so spread over the pool they
+    // took a second core besides the one worker.
+    let threads = pool.thread_num();
+    if threads <= 1 {
+        search(0, pending);
+    } else {
+        let chunk = pending
+            .len()
+            .div_ceil(4 * threads)
+            .next_multiple_of(SENSE_GROUP);
+        pending.par_chunk_map_mut(pool, chunk, search);
+    }
     // back to their UAVs, in query order
     pending.sort_unstable_by_key(|p| p.seq);
     let mut next = pending.iter_mut().peekable();

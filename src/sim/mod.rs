@@ -142,7 +142,7 @@ pub struct SimConfig {
     /// verifier's tangent band (1 % of the summed radii). 0 reproduces the
     /// paper's R_p exactly.
     pub margin: f64,
-    /// Query the BVH every this many steps (default 10, at least 1). A query
+    /// Query the BVH every this many steps (default 15, at least 1). A query
     /// reaches `sensing_range + 1.25 · 2 v_max · sense_every · dt + 1 m`
     /// (v_max: the fastest body), so that no body can come within
     /// `sensing_range` before the next query; in between, each step keeps
@@ -152,8 +152,12 @@ pub struct SimConfig {
     /// unless a body accelerates beyond 1.25 v_max within the window; a
     /// newly spawned body triggers a fresh query at once. Longer windows
     /// mean fewer BVH descents but more candidates; the time-to-threat
-    /// schedule makes the far ones cheap (10 against 5: 15 % less time per
-    /// step in the 10 000-UAV benchmark scenes).
+    /// schedule makes the far ones cheap. On one core (both runs pinned
+    /// side by side), 15 against 10 took 8–13 % less time per step in the
+    /// 10 000-UAV crossing and sphere scenes and about the same in the
+    /// 1 000-UAV crossing; 20 was 3 % faster again in the 10 000-UAV
+    /// crossing but 5–8 % slower in the 1 000-UAV one (10 against 5 had
+    /// been 15 % faster).
     pub sense_every: u32,
     /// How neighbours are found: through rapier's BVH (default), or by
     /// testing every body (a baseline for benchmarks; quadratic).
@@ -193,7 +197,7 @@ impl Default for SimConfig {
             resume_time_constant: 2.0,
             goal_tolerance: 10.0,
             margin: 0.005,
-            sense_every: 10,
+            sense_every: 15,
             sensing: Sensing::Bvh,
             schedule_threats: true,
             multi_threat: true,
