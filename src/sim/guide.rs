@@ -333,8 +333,13 @@ fn unzip_into(pairs: &[(u32, u8)], leaves: &mut Vec<u32>, dues: &mut Vec<u8>) {
     dues.extend(pairs.iter().map(|p| p.1));
 }
 
-/// UAVs per BVH descent in [`sense_neighbors`].
-pub const SENSE_GROUP: usize = 8;
+/// UAVs per BVH descent in [`sense_neighbors`] (at most 32: one bit each
+/// in the members' masks). On one core (pinned runs side by side), 16
+/// took 14 % less time to sense than 8 in the 10 000-UAV crossing, and 32
+/// 9 % less again (24 % less than 8 in the 1 000-UAV crossing); 4 took
+/// 25 % more than 8. (Measured on two cores, as the earlier rounds'
+/// "one-thread" benchmarks did, 4 and 16 had looked no better than 8.)
+pub const SENSE_GROUP: usize = 32;
 
 /// Morton cells per reach in [`sense_neighbors`]' grouping.
 const MORTON_CELLS: f64 = 4.0;
