@@ -622,6 +622,14 @@ const DUE_BLOCK: usize = 16;
 #[inline]
 fn due_mask(block: &[u8], now: u8) -> u32 {
     #[cfg(target_arch = "x86_64")]
+    if block.len() < DUE_BLOCK {
+        // the last, shorter block padded with steps never due (30 fewer
+        // instructions per UAV-step in the crossing than byte by byte)
+        let mut full = [DUE_NEVER; DUE_BLOCK];
+        full[..block.len()].copy_from_slice(block);
+        return due_mask(&full, now) & ((1 << block.len()) - 1);
+    }
+    #[cfg(target_arch = "x86_64")]
     if let Ok(full) = <&[u8; DUE_BLOCK]>::try_from(block) {
         use std::arch::x86_64::{
             _mm_cmpeq_epi8, _mm_loadu_si128, _mm_max_epu8, _mm_movemask_epi8, _mm_set1_epi8,
