@@ -34,7 +34,8 @@
 //!    BVH, queried every [`SimConfig::sense_every`] steps with a
 //!    speed-bounded reach, one descent per group of nearby UAVs (in
 //!    parallel; [`guide::sense_neighbors`]). Never an all-pairs loop.
-//! 3. `Guide`: for every UAV, in parallel (`par_iter_mut`), the bodies within
+//! 3. `Guide`: for every UAV, in parallel (row by row over the tables'
+//!    columns, `contiguous_par_iter_mut`), the bodies within
 //!    [`SimConfig::sensing_range`] among its candidates (read in place,
 //!    [`Neighbors::sensed`]), threat selection, the cone check and the PN
 //!    command ([`guide`]).
@@ -420,8 +421,9 @@ fn verify_step(
 /// [`SimLog`], [`Physics`], [`Verification`]) into `world` and adds the systems, in the
 /// [`SimSystems`] sets, to `schedule`. Run the schedule once per fixed step.
 ///
-/// Also makes sure bevy's `ComputeTaskPool` exists, so that `par_iter_mut`
-/// works under any executor (with one thread it runs serially).
+/// Also makes sure bevy's `ComputeTaskPool` exists, so that the parallel
+/// systems work under any executor (with one worker thread they run
+/// serially, on the calling thread).
 pub fn install(
     world: &mut World,
     schedule: &mut Schedule,
