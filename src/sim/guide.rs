@@ -512,7 +512,7 @@ pub fn guide_uavs(
         let now = step.saturating_sub(nb.due_base) as u8;
         let due_after = |skip: u32| (u32::from(now) + 1 + skip).min(u32::from(DUE_NEVER)) as u8;
         // sixteen due steps compared at once, then the few due walked
-        // in increasing order (about 3 of 91 in the crossing scene)
+        // in increasing order (about 4 of 104 in the crossing scene)
         for lo in (0..nb.dues.len()).step_by(DUE_BLOCK) {
             let hi = (lo + DUE_BLOCK).min(nb.dues.len());
             let mut mask = due_mask(&nb.dues[lo..hi], now);
