@@ -340,6 +340,7 @@ fn unzip_into(pairs: &[(u32, u8)], leaves: &mut Vec<u32>, dues: &mut Vec<u8>) {
 /// 25 % more than 8. (Measured on two cores, as the earlier rounds'
 /// "one-thread" benchmarks did, 4 and 16 had looked no better than 8.)
 pub const SENSE_GROUP: usize = 32;
+const _: () = assert!(SENSE_GROUP <= u32::BITS as usize);
 
 /// Morton cells per reach in [`sense_neighbors`]' grouping.
 const MORTON_CELLS: f64 = 4.0;
