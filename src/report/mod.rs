@@ -84,11 +84,30 @@ pub struct EncounterSummary {
     pub uav_position_m: [f64; 3],
 }
 
+/// The verifier's thresholds that decided the verdicts (written into the
+/// summary, so a reader knows what "collision" meant for this run).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifierSettings {
+    /// Pairs whose surfaces came this close are encounters, m.
+    pub radius_m: f64,
+    /// Configured collision tolerance, m.
+    pub collision_tolerance_m: f64,
+    /// The applied tolerance never exceeds this fraction of a pair's
+    /// summed radii.
+    pub collision_tolerance_max_fraction: f64,
+    /// Tangent band applied, a fraction of the summed radii.
+    pub tangent_band: f64,
+    /// Whether the verifier observed the run (always true for the CLI).
+    pub enabled: bool,
+}
+
 /// The run's summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// Scene name.
     pub scene: String,
+    /// The verifier's thresholds.
+    pub verifier: VerifierSettings,
     /// Time step, s.
     pub dt_s: f64,
     /// Steps run.
@@ -300,8 +319,17 @@ pub fn run_with(
             uav_position_m: r.positions.0.to_array(),
         })
         .collect();
+    let verification = world.resource::<Verification>();
+    let vc = verification.verifier.config;
     Ok(Summary {
         scene: scene.name.clone(),
+        verifier: VerifierSettings {
+            radius_m: vc.radius,
+            collision_tolerance_m: vc.collision_tolerance,
+            collision_tolerance_max_fraction: crate::verify::MAX_TOLERANCE_FRACTION,
+            tangent_band: vc.tangent_band_applied(),
+            enabled: verification.enabled,
+        },
         dt_s: dt,
         steps,
         t_end_s: steps as f64 * dt,

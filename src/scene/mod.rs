@@ -132,13 +132,15 @@ pub struct GuidanceSpec {
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VerifySpec {
-    /// Verification radius, m (default 100).
+    /// Verification radius, m (default 100, at most 100 000).
     #[serde(default)]
     pub radius_m: Option<f64>,
-    /// Collision tolerance, m (default 0.001).
+    /// Collision tolerance, m (default 0.001; at most 1 m, and applied at
+    /// most as 1 % of a pair's summed radii).
     #[serde(default)]
     pub collision_tolerance_m: Option<f64>,
-    /// Tangent band, fraction of the summed radii (default 0.01).
+    /// Tangent band, fraction of the summed radii (default 0.01, at most
+    /// 0.05).
     #[serde(default)]
     pub tangent_band: Option<f64>,
 }
@@ -869,22 +871,27 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     let vs = f.verify.unwrap_or_default();
     let vd = VerifyConfig::default();
     let verify = VerifyConfig {
-        radius: vs
-            .radius_m
-            .map(|v| positive("verify", "radius_m", v))
-            .transpose()?
-            .unwrap_or(vd.radius),
-        collision_tolerance: vs
-            .collision_tolerance_m
-            .map(|v| positive("verify", "collision_tolerance_m", v))
-            .transpose()?
-            .unwrap_or(vd.collision_tolerance),
-        tangent_band: vs
-            .tangent_band
-            .map(|v| positive("verify", "tangent_band", v))
-            .transpose()?
-            .unwrap_or(vd.tangent_band),
+        radius: vs.radius_m.unwrap_or(vd.radius),
+        collision_tolerance: vs.collision_tolerance_m.unwrap_or(vd.collision_tolerance),
+        tangent_band: vs.tangent_band.unwrap_or(vd.tangent_band),
     };
+    if let Err(crate::verify::VerifyConfigError::OutOfRange {
+        field,
+        value,
+        expected,
+    }) = verify.validate()
+    {
+        let field = match field {
+            "radius" => "radius_m",
+            "collision_tolerance" => "collision_tolerance_m",
+            _ => "tangent_band",
+        };
+        return Err(bad(
+            "verify",
+            field,
+            format!("must be {expected}, got {value}"),
+        ));
+    }
     Ok(Scene {
         name: f.name,
         config,

@@ -29,7 +29,8 @@
 //!
 //! 1. `Sync`: a rapier ball collider for each newly spawned UAV and
 //!    obstacle, removal for despawned ones and for UAVs that reached their
-//!    goal.
+//!    goal; when bodies were created, the verifier observes the state
+//!    before the step (so the first interval of every body is swept too).
 //! 2. `Sense`: each UAV's [`Neighbors`] candidates from rapier's broad-phase
 //!    BVH, queried every [`SimConfig::sense_every`] steps with a
 //!    speed-bounded reach, one descent per group of nearby UAVs (in
@@ -385,21 +386,15 @@ impl Default for Verification {
     }
 }
 
-/// Feeds the verifier the state after this step: every live body's centre,
-/// velocity and radius (nothing of the guidance).
+/// Every live body's centre, velocity and radius (nothing of the guidance),
+/// as the verifier sees them.
 #[allow(clippy::type_complexity)]
-fn verify_step(
-    clock: Res<SimClock>,
-    cfg: Res<SimConfig>,
-    mut verification: ResMut<Verification>,
-    q: Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
-    mut buffer: Local<Vec<crate::verify::BodySample>>,
+fn verifier_samples(
+    q: &Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
+    buffer: &mut Vec<crate::verify::BodySample>,
 ) {
-    if !verification.enabled {
-        return;
-    }
     buffer.clear();
-    for (e, m, u, o) in &q {
+    for (e, m, u, o) in q {
         let (radius, is_uav) = match (u, o) {
             (Some(u), _) => (u.radius, true),
             (None, Some(o)) => (o.radius, false),
@@ -413,8 +408,44 @@ fn verify_step(
             is_uav,
         });
     }
+}
+
+/// Feeds the verifier the state after this step.
+#[allow(clippy::type_complexity)]
+fn verify_step(
+    clock: Res<SimClock>,
+    cfg: Res<SimConfig>,
+    mut verification: ResMut<Verification>,
+    q: Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
+    mut buffer: Local<Vec<crate::verify::BodySample>>,
+) {
+    if !verification.enabled {
+        return;
+    }
+    verifier_samples(&q, &mut buffer);
     let t = (clock.step + 1) as f64 * cfg.dt;
     verification.verifier.observe(t, &buffer);
+}
+
+/// Feeds the verifier the state before this step when bodies were created
+/// in it (the first step included): their start is a sample, so the
+/// verifier sweeps their first interval like every other. Without it a
+/// body passing through another within its first step was a clear miss.
+/// The bodies already there are at the place of the last sample, so they
+/// only get a zero-length interval.
+#[allow(clippy::type_complexity)]
+fn verify_spawned(
+    clock: Res<SimClock>,
+    mut verification: ResMut<Verification>,
+    added: Query<(), Added<PhysicsHandle>>,
+    q: Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
+    mut buffer: Local<Vec<crate::verify::BodySample>>,
+) {
+    if !verification.enabled || added.is_empty() {
+        return;
+    }
+    verifier_samples(&q, &mut buffer);
+    verification.verifier.observe(clock.time, &buffer);
 }
 
 /// Installs the plugin: inserts the resources ([`SimConfig`], [`SimClock`],
@@ -450,7 +481,11 @@ pub fn install(
             .chain(),
     );
     schedule.add_systems((
-        (physics::remove_despawned, physics::create_bodies)
+        (
+            physics::remove_despawned,
+            physics::create_bodies,
+            verify_spawned,
+        )
             .chain()
             .in_set(SimSystems::Sync),
         guide::sense_neighbors.in_set(SimSystems::Sense),

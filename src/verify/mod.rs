@@ -29,9 +29,18 @@
 //!    that a manoeuvre was needed.
 //!
 //! Verdicts ([`Verdict`]): `Collision` when the minimum clearance is below
-//! `−collision_tolerance` (1 mm by default) or a shape cast found contact
-//! that the clearance confirms; `TangentMiss` from there up to a band of
-//! `tangent_band` × the summed radii (1 % by default); `ClearMiss` above.
+//! `−collision_tolerance` (1 mm by default, and never more than
+//! [`MAX_TOLERANCE_FRACTION`] of the pair's summed radii) or a shape cast
+//! found contact that the clearance confirms; `TangentMiss` from there up
+//! to a band of `tangent_band` × the summed radii (1 % by default, at most
+//! [`MAX_TANGENT_BAND`]); `ClearMiss` above. The bounds are checked by
+//! [`VerifyConfig::validate`] and applied again by [`verdict`], so no
+//! setting can turn an overlap into a miss.
+//!
+//! Every interval is swept, the first included: a body's first sample is
+//! its start (the plugin observes the bodies before their first step, and
+//! again whenever bodies are spawned), so a pass within the first step is
+//! found like any other.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -85,6 +94,100 @@ pub struct VerifyConfig {
     /// A clearance up to this fraction of the summed radii is a tangent miss
     /// (default 0.01).
     pub tangent_band: f64,
+}
+
+/// The largest collision tolerance [`verdict`] applies, as a fraction of
+/// a pair's summed radii: a larger tolerance (in metres) is capped there,
+/// so that a setting cannot hide an overlap of a sizeable part of the
+/// spheres.
+pub const MAX_TOLERANCE_FRACTION: f64 = 0.01;
+
+/// The largest collision tolerance [`VerifyConfig::validate`] accepts, m.
+pub const MAX_COLLISION_TOLERANCE: f64 = 1.0;
+
+/// The widest tangent band [`VerifyConfig::validate`] accepts, as a
+/// fraction of the summed radii.
+pub const MAX_TANGENT_BAND: f64 = 0.05;
+
+/// The largest verification radius [`VerifyConfig::validate`] accepts, m:
+/// every pair within it is tracked each sample, so it bounds the work.
+pub const MAX_VERIFY_RADIUS: f64 = 100_000.0;
+
+/// A verifier setting out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum VerifyConfigError {
+    /// A field is not finite or not inside its range.
+    #[error("{field} = {value} is invalid: must be {expected}")]
+    OutOfRange {
+        /// The field (`radius`, `collision_tolerance`, `tangent_band`).
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must be in.
+        expected: &'static str,
+    },
+}
+
+impl VerifyConfig {
+    /// Checks every field against its range: `radius` in
+    /// (0, [`MAX_VERIFY_RADIUS`]] m, `collision_tolerance` in
+    /// [0, [`MAX_COLLISION_TOLERANCE`]] m, `tangent_band` in
+    /// [0, [`MAX_TANGENT_BAND`]].
+    pub fn validate(&self) -> Result<(), VerifyConfigError> {
+        let check = |field, value: f64, ok: bool, expected| {
+            if value.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(VerifyConfigError::OutOfRange {
+                    field,
+                    value,
+                    expected,
+                })
+            }
+        };
+        check(
+            "radius",
+            self.radius,
+            self.radius > 0.0 && self.radius <= MAX_VERIFY_RADIUS,
+            "in (0, 100000] m",
+        )?;
+        check(
+            "collision_tolerance",
+            self.collision_tolerance,
+            (0.0..=MAX_COLLISION_TOLERANCE).contains(&self.collision_tolerance),
+            "in [0, 1] m",
+        )?;
+        check(
+            "tangent_band",
+            self.tangent_band,
+            (0.0..=MAX_TANGENT_BAND).contains(&self.tangent_band),
+            "in [0, 0.05] (a fraction of the summed radii)",
+        )
+    }
+
+    /// The collision tolerance applied to a pair with summed radii `radii`
+    /// (m): the configured one, capped at [`MAX_TOLERANCE_FRACTION`] ×
+    /// `radii` (and at [`MAX_COLLISION_TOLERANCE`]).
+    pub fn collision_tolerance_for(&self, radii: f64) -> f64 {
+        let t = if self.collision_tolerance.is_nan() {
+            0.0
+        } else {
+            self.collision_tolerance
+        };
+        t.min(MAX_TOLERANCE_FRACTION * radii)
+            .clamp(0.0, MAX_COLLISION_TOLERANCE)
+    }
+
+    /// The tangent band applied, a fraction of the summed radii: the
+    /// configured one, capped at [`MAX_TANGENT_BAND`].
+    pub fn tangent_band_applied(&self) -> f64 {
+        if self.tangent_band.is_nan() {
+            0.0
+        } else {
+            self.tangent_band.clamp(0.0, MAX_TANGENT_BAND)
+        }
+    }
 }
 
 impl Default for VerifyConfig {
@@ -350,8 +453,9 @@ impl Verifier {
         }
         // tunnelling: near contact, do the spheres touch anywhere along the
         // interval? (parry shape cast of both motions)
-        let near_contact =
-            min_d - radii <= self.config.tangent_band * radii + self.config.collision_tolerance;
+        let near_contact = min_d - radii
+            <= self.config.tangent_band_applied() * radii
+                + self.config.collision_tolerance_for(radii);
         let contact = match dt {
             Some(dt) if near_contact => {
                 let (va, vb) = ((a.position - a0) / dt, (b.position - b0) / dt);
@@ -411,7 +515,9 @@ impl Verifier {
         });
         rec.last_seen = t;
         rec.contact_found |= contact;
-        if min_d < rec.min_distance {
+        // a NaN distance (a body at a non-finite place) proves nothing: it
+        // sticks, and its verdict is a collision
+        if min_d < rec.min_distance || min_d.is_nan() {
             rec.min_distance = min_d;
             rec.min_clearance = min_d - radii;
             rec.time = time;
@@ -454,11 +560,14 @@ impl Verifier {
 }
 
 /// The verdict for a minimum clearance (m) of a pair with summed radii
-/// `radii` (m).
+/// `radii` (m), with the bounded thresholds
+/// ([`VerifyConfig::collision_tolerance_for`],
+/// [`VerifyConfig::tangent_band_applied`]). A NaN clearance is a collision:
+/// nothing was proven.
 pub fn verdict(min_clearance: f64, radii: f64, cfg: &VerifyConfig) -> Verdict {
-    if min_clearance < -cfg.collision_tolerance {
+    if min_clearance.is_nan() || min_clearance < -cfg.collision_tolerance_for(radii) {
         Verdict::Collision
-    } else if min_clearance <= cfg.tangent_band * radii {
+    } else if min_clearance <= cfg.tangent_band_applied() * radii {
         Verdict::TangentMiss
     } else {
         Verdict::ClearMiss
