@@ -188,3 +188,59 @@ fn a_huge_tolerance_set_in_code_cannot_hide_an_overlap() {
     assert_eq!(sum.verifier.collision_tolerance_max_fraction, 0.01);
     assert_eq!(sum.verifier.tangent_band, 0.05);
 }
+
+/// A UAV that reached its goal leaves the scene for good: no collider and
+/// no sample for the verifier after its arrival, even when an obstacle
+/// later flies through the place it left. (Its collider used to be
+/// re-created in the step after it was removed, and removed again, every
+/// step: the arrived UAV flickered back into the sensing table and, with
+/// the verifier's spawn-time samples, was "hit" at its goal by a passing
+/// obstacle — the 1 000-UAV sphere's eighth collision.)
+#[test]
+fn an_arrived_uav_leaves_the_scene_for_good() {
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    install(
+        &mut world,
+        &mut schedule,
+        SimConfig {
+            dt: 0.1,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let u = world
+        .spawn(UavBundle::new(
+            Uav::new(1.0, 5.0).with_goal(DVec3::new(200.0, 0.0, 0.0)),
+            DVec3::ZERO,
+            Flight {
+                speed: 50.0,
+                heading: 0.0,
+                flight_path: 0.0,
+            },
+        ))
+        .id();
+    let mut steps = 0;
+    while world.get::<Guidance>(u).unwrap().mode != Mode::Arrived {
+        schedule.run(&mut world);
+        steps += 1;
+        assert!(steps < 100, "never arrived");
+    }
+    let arrival = world.resource::<SimClock>().time;
+    let left_at = world.get::<Motion>(u).unwrap().position;
+    // an obstacle through the very place the UAV left, 10 s later
+    world.spawn(ObstacleBundle::new(
+        Obstacle::moving(5.0, DVec3::new(0.0, 10.0, 0.0)),
+        left_at - DVec3::new(0.0, 100.0, 0.0),
+    ));
+    for k in 0..200 {
+        schedule.run(&mut world);
+        assert!(world.get::<PhysicsHandle>(u).is_none(), "step {k}");
+        assert_eq!(world.resource::<Physics>().len(), 1, "step {k}");
+    }
+    let recs = world.resource::<Verification>().verifier.records();
+    assert!(
+        recs.iter().all(|r| r.last_seen <= arrival + 1e-9),
+        "sampled after its arrival at {arrival} s: {recs:?}"
+    );
+}

@@ -162,9 +162,8 @@ fn main() -> ExitCode {
             threads,
         } => {
             if let Some(n) = threads {
-                if n == 0 {
-                    eprintln!("error: --threads must be at least 1");
-                    return ExitCode::from(2);
+                if let Err(code) = check_threads(n) {
+                    return code;
                 }
                 bevy_tasks::ComputeTaskPool::get_or_init(|| {
                     bevy_tasks::TaskPoolBuilder::new().num_threads(n).build()
@@ -221,6 +220,69 @@ fn gains(
     };
     if obstacle_m.len() != 3 || velocity.len() != 3 {
         eprintln!("error: --obstacle-m and --obstacle-velocity-mps take X,Y,Z");
+        return ExitCode::from(2);
+    }
+    // the ranges `run` enforces on scene files (sim::limits)
+    use pn_avoid::sim::limits::{MAX_COORDINATE, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
+    let in_range = |v: f64, lo: f64, hi: f64| v.is_finite() && v > lo && v <= hi;
+    let problems = [
+        (
+            "--speed-mps",
+            speed_mps,
+            in_range(speed_mps, 0.0, MAX_SPEED),
+            "in (0, 10000] m/s",
+        ),
+        (
+            "--heading-deg",
+            heading_deg,
+            heading_deg.is_finite(),
+            "finite",
+        ),
+        (
+            "--flight-path-deg",
+            flight_path_deg,
+            flight_path_deg.is_finite() && flight_path_deg.abs() <= 90.0,
+            "in [-90, 90]",
+        ),
+        (
+            "--radius-m",
+            radius_m,
+            in_range(radius_m, 0.0, MAX_COORDINATE),
+            "in (0, 1e9] m",
+        ),
+        (
+            "--max-overload-g",
+            max_overload_g,
+            in_range(max_overload_g, 0.0, MAX_OVERLOAD_G),
+            "in (0, 100] g",
+        ),
+        (
+            "--gravity-mps2",
+            gravity_mps2,
+            in_range(gravity_mps2, 0.0, MAX_GRAVITY),
+            "in (0, 250] m/s²",
+        ),
+        (
+            "--tolerance-deg",
+            tolerance_deg,
+            in_range(tolerance_deg, 0.0, 0.5f64.to_degrees()) && tolerance_deg < 0.5f64.to_degrees(),
+            "in (0, 28.6) degrees",
+        ),
+    ];
+    if let Some((flag, v, _, expected)) = problems.iter().find(|p| !p.2) {
+        eprintln!("error: {flag} must be {expected}, got {v}");
+        return ExitCode::from(2);
+    }
+    if obstacle_m
+        .iter()
+        .any(|c| !(c.is_finite() && c.abs() <= MAX_COORDINATE))
+    {
+        eprintln!("error: --obstacle-m must be finite, each coordinate within 1e9 m");
+        return ExitCode::from(2);
+    }
+    let w = velocity.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if !(w.is_finite() && w <= MAX_SPEED) {
+        eprintln!("error: --obstacle-velocity-mps must be finite, at most 10000 m/s");
         return ExitCode::from(2);
     }
     let v3 = |v: &[f64]| Vector3::new(v[0], v[1], v[2]);
@@ -368,6 +430,63 @@ fn plot(
     Ok(())
 }
 
+/// The canonical form of `p`, also for a file that does not exist yet (its
+/// directory's canonical form joined with its name); `None` when neither
+/// can be resolved.
+fn canonical(p: &std::path::Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let name = p.file_name()?;
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => std::path::Path::new("."),
+    };
+    std::fs::canonicalize(dir).ok().map(|d| d.join(name))
+}
+
+/// Refuses an output path that names an input or another output (after
+/// resolving links and `..`): the message and exit code 2.
+fn distinct_outputs(inputs: &[&std::path::Path], outputs: &[PathBuf]) -> Result<(), ExitCode> {
+    let inputs: Vec<(PathBuf, &std::path::Path)> = inputs
+        .iter()
+        .filter_map(|p| canonical(p).map(|c| (c, *p)))
+        .collect();
+    let mut seen: Vec<PathBuf> = Vec::new();
+    for o in outputs {
+        let Some(c) = canonical(o) else { continue };
+        if let Some((_, i)) = inputs.iter().find(|(ci, _)| *ci == c) {
+            eprintln!(
+                "error: output {} is the input {}: refusing to overwrite it",
+                o.display(),
+                i.display()
+            );
+            return Err(ExitCode::from(2));
+        }
+        if seen.contains(&c) {
+            eprintln!("error: output {} is named twice", o.display());
+            return Err(ExitCode::from(2));
+        }
+        seen.push(c);
+    }
+    Ok(())
+}
+
+/// Creates (truncates) an output file before the run, so that an
+/// unwritable one is found before minutes of simulation, not after.
+fn create_output(p: &std::path::Path) -> Result<std::fs::File, ExitCode> {
+    std::fs::File::create(p).map_err(|e| {
+        eprintln!("error: cannot write {}: {e}", p.display());
+        ExitCode::from(2)
+    })
+}
+
+/// `pn-avoid run`. Every output path is checked before the simulation:
+/// none may be the scene file (nor another output), and each is created
+/// then. Exit codes: 2 for bad input, an output that cannot be written or
+/// a body the plugin refused; otherwise 1 when the verifier found a
+/// collision, 0 when not. The verdict line is printed before the outputs
+/// are written, so a failed write (exit 2) never hides it.
 fn run(
     path: PathBuf,
     out: PathBuf,
@@ -375,6 +494,7 @@ fn run(
     every: Option<u64>,
     no_plots: bool,
 ) -> ExitCode {
+    use std::io::Write;
     let scene = match load_scene(&path) {
         Ok(s) => s,
         Err(code) => return code,
@@ -390,13 +510,33 @@ fn run(
     }
     let listed = scene.uavs.len();
     let every = every.unwrap_or(if listed <= 100 { 1 } else { 0 });
+    let summary_path = summary_to.as_deref().filter(|p| *p != "-").map(PathBuf::from);
+    let (summary_file, encounters_file, trajectory_file) = (
+        out.join("summary.json"),
+        out.join("encounters.csv"),
+        out.join("trajectories.csv"),
+    );
+    let mut outputs = vec![summary_file.clone(), encounters_file.clone()];
+    if every > 0 {
+        outputs.push(trajectory_file.clone());
+    }
+    outputs.extend(summary_path.clone());
+    if let Err(code) = distinct_outputs(&[&path], &outputs) {
+        return code;
+    }
+    let open = |p: &std::path::Path| create_output(p);
+    let (mut summary_out, mut encounters_out) = match (open(&summary_file), open(&encounters_file)) {
+        (Ok(a), Ok(b)) => (a, b),
+        (Err(c), _) | (_, Err(c)) => return c,
+    };
+    let mut extra_summary = match summary_path.as_deref().map(open).transpose() {
+        Ok(f) => f,
+        Err(c) => return c,
+    };
     let mut writer = if every > 0 {
-        match std::fs::File::create(out.join("trajectories.csv")) {
+        match open(&trajectory_file) {
             Ok(f) => Some(std::io::BufWriter::new(f)),
-            Err(e) => {
-                eprintln!("error: cannot write to {}: {e}", out.display());
-                return ExitCode::from(2);
-            }
+            Err(c) => return c,
         }
     } else {
         eprintln!(
@@ -424,74 +564,90 @@ fn run(
             return ExitCode::from(2);
         }
     };
-    if let Some(w) = writer.as_mut()
-        && let Err(e) = std::io::Write::flush(w)
-    {
-        eprintln!("error: writing trajectories: {e}");
-        return ExitCode::from(2);
-    }
-    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
-    if let Err(e) = std::fs::create_dir_all(&out)
-        .and_then(|_| std::fs::write(out.join("summary.json"), &json))
-        .and_then(|_| {
-            std::fs::write(
-                out.join("encounters.csv"),
-                pn_avoid::report::encounters_csv(&summary),
-            )
-        })
-    {
-        eprintln!("error: cannot write to {}: {e}", out.display());
-        return ExitCode::from(2);
-    }
-    if !no_plots && let Err(e) = plot(&out, &summary, &scene, &tracks) {
-        eprintln!("error: plotting: {e}");
-        return ExitCode::from(2);
-    }
-    match summary_to.as_deref() {
-        Some("-") => println!("{json}"),
-        Some(p) => {
-            if let Err(e) = std::fs::write(p, &json) {
-                eprintln!("error: cannot write {p}: {e}");
-                return ExitCode::from(2);
-            }
+    if !summary.rejected.is_empty() {
+        for r in &summary.rejected {
+            eprintln!("error: body refused by the plugin: {r}");
         }
-        None => {}
+        return ExitCode::from(2);
     }
-    println!(
+    // the human-readable table: on standard output, or on standard error
+    // when the summary JSON goes to standard output (`--summary -`), so
+    // that the JSON can be piped
+    let mut table: Vec<String> = Vec::new();
+    table.push(format!(
         "{:<16} {:>10} {:>10} {:>10} {:>8}",
         "uav", "peak g", "at s", "manoeuv.", "goal"
-    );
+    ));
     for u in summary.uavs.iter().take(20) {
-        println!(
+        table.push(format!(
             "{:<16} {:>10.4} {:>10.2} {:>10} {:>8}",
             u.name,
             u.peak_overload_g,
             u.peak_overload_time_s,
             u.maneuvers.len(),
             u.reached_goal.map_or("-".to_string(), |b| b.to_string())
-        );
+        ));
     }
     if summary.uavs.len() > 20 {
-        println!("... and {} more UAVs", summary.uavs.len() - 20);
+        table.push(format!("... and {} more UAVs", summary.uavs.len() - 20));
     }
     let worst = summary
         .encounters
         .iter()
         .min_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m));
     if let Some(w) = worst {
-        println!(
+        table.push(format!(
             "closest encounter: {} – {}: {:.3} m clearance at {:.2} s ({})",
             w.uav, w.other, w.min_clearance_m, w.time_s, w.verdict
-        );
+        ));
     }
-    println!(
-        "{} steps, t = {:.2} s, {} encounters, {} collisions; wrote {}",
+    table.push(format!(
+        "{} steps, t = {:.2} s, {} encounters, {} collisions",
         summary.steps,
         summary.t_end_s,
         summary.encounters.len(),
         summary.collisions,
-        out.display()
-    );
+    ));
+    let to_stdout = summary_to.as_deref() != Some("-");
+    for line in &table {
+        if to_stdout {
+            println!("{line}");
+        } else {
+            eprintln!("{line}");
+        }
+    }
+    let json = serde_json::to_string_pretty(&summary).expect("summary serialises");
+    let written = writer
+        .as_mut()
+        .map_or(Ok(()), std::io::Write::flush)
+        .and_then(|_| summary_out.write_all(json.as_bytes()))
+        .and_then(|_| {
+            encounters_out.write_all(pn_avoid::report::encounters_csv(&summary).as_bytes())
+        })
+        .and_then(|_| {
+            extra_summary
+                .as_mut()
+                .map_or(Ok(()), |f| f.write_all(json.as_bytes()))
+        });
+    if let Err(e) = written {
+        eprintln!(
+            "error: writing the outputs in {}: {e} (the run's verdict above stands)",
+            out.display()
+        );
+        return ExitCode::from(2);
+    }
+    if !no_plots && let Err(e) = plot(&out, &summary, &scene, &tracks) {
+        eprintln!("error: plotting: {e} (the run's verdict above stands)");
+        return ExitCode::from(2);
+    }
+    if summary_to.as_deref() == Some("-") {
+        println!("{json}");
+    }
+    if to_stdout {
+        println!("wrote {}", out.display());
+    } else {
+        eprintln!("wrote {}", out.display());
+    }
     if summary.collisions > 0 {
         ExitCode::from(1)
     } else {
@@ -605,11 +761,10 @@ fn sweep(
         }
     };
     let threads = match threads {
-        Some(0) => {
-            eprintln!("error: --threads must be at least 1");
-            return ExitCode::from(2);
-        }
-        Some(n) => n,
+        Some(n) => match check_threads(n) {
+            Ok(()) => n,
+            Err(code) => return code,
+        },
         None => std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
     // each run on one thread; the runs in parallel
@@ -691,6 +846,21 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
         shard: None,
     };
     write_sweep(&out, &meta, &records, no_plots)
+}
+
+/// The most worker threads `--threads` accepts: more than this many
+/// threads only waits on each other (and a count in the hundreds of
+/// thousands made thread creation panic or the process abort).
+const MAX_THREADS: usize = 1024;
+
+/// `--threads N` is in 1..=[`MAX_THREADS`], or the message and exit code 2.
+fn check_threads(n: usize) -> Result<(), ExitCode> {
+    if (1..=MAX_THREADS).contains(&n) {
+        Ok(())
+    } else {
+        eprintln!("error: --threads must be in 1..={MAX_THREADS}, got {n}");
+        Err(ExitCode::from(2))
+    }
 }
 
 /// Loads a scene, or prints why not and gives exit code 2.

@@ -116,6 +116,10 @@ pub struct Summary {
     pub t_end_s: f64,
     /// Encounters the verifier judged collisions.
     pub collisions: usize,
+    /// Bodies the plugin refused at spawn, with the reason (empty for a
+    /// validated scene; the CLI exits 2 when it is not, since a refused
+    /// body was never simulated or verified).
+    pub rejected: Vec<String>,
     /// UAVs.
     pub uavs: Vec<UavSummary>,
     /// Encounters.
@@ -143,8 +147,16 @@ pub fn run_with(
     mut progress: impl FnMut(u64, u64),
 ) -> std::io::Result<Summary> {
     let every = every.max(1);
+    // a CSV writer quotes what needs quoting (a name with a comma, a quote
+    // or a line break cannot forge rows)
+    let mut trajectory = trajectory.take().map(|w| {
+        csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(w)
+    });
     if let Some(w) = trajectory.as_mut() {
-        w.write_all(TRAJECTORY_HEADER.as_bytes())?;
+        w.write_record(TRAJECTORY_HEADER.trim_end().split(','))
+            .map_err(csv_io)?;
     }
     let mut world = World::new();
     let mut schedule = Schedule::default();
@@ -205,20 +217,21 @@ pub fn run_with(
                 }
                 let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
                 let p = m.position;
-                writeln!(
-                    w,
-                    "{t0},{n},{},{},{},{},{},{},{},{},{},{:?}",
-                    p.x,
-                    p.y,
-                    p.z,
-                    f.speed,
-                    f.heading.to_degrees(),
-                    f.flight_path.to_degrees(),
+                w.write_record([
+                    t0.to_string(),
+                    n.clone(),
+                    p.x.to_string(),
+                    p.y.to_string(),
+                    p.z.to_string(),
+                    f.speed.to_string(),
+                    f.heading.to_degrees().to_string(),
+                    f.flight_path.to_degrees().to_string(),
                     deg(g.theta),
                     deg(g.eta),
-                    g.overload,
-                    g.mode
-                )?;
+                    g.overload.to_string(),
+                    format!("{:?}", g.mode),
+                ])
+                .map_err(csv_io)?;
             }
         }
         steps += 1;
@@ -243,12 +256,17 @@ pub fn run_with(
         }
     }
 
+    if let Some(w) = trajectory.as_mut() {
+        w.flush()?;
+    }
     // manoeuvres from the log
     let mut maneuvers: HashMap<Entity, Vec<ManeuverSummary>> = HashMap::new();
+    let mut rejected = Vec::new();
     let name = |e: &Entity| name_of.get(e).cloned().unwrap_or_else(|| format!("{e}"));
     for ev in &world.resource::<SimLog>().events {
         let list = maneuvers.entry(ev.entity).or_default();
         match &ev.kind {
+            SimEventKind::Rejected(e) => rejected.push(format!("{}: {e}", name(&ev.entity))),
             SimEventKind::ManeuverStarted {
                 threat,
                 side,
@@ -334,29 +352,52 @@ pub fn run_with(
         steps,
         t_end_s: steps as f64 * dt,
         collisions: v.collisions(),
+        rejected,
         uavs: uav_summaries,
         encounters,
     })
 }
 
-/// The encounters as CSV text (header and one row each).
+/// A CSV error as an I/O error (what the writers return).
+fn csv_io(e: csv::Error) -> std::io::Error {
+    std::io::Error::other(e)
+}
+
+/// The encounters as CSV text (header and one row each), quoted where a
+/// field needs it.
 pub fn encounters_csv(s: &Summary) -> String {
-    let mut out = String::from(
-        "uav,other,min_distance_m,min_clearance_m,time_s,verdict,would_have_collided\n",
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let row = |w: &mut csv::Writer<Vec<u8>>, r: [String; 7]| {
+        w.write_record(r).expect("writing to memory");
+    };
+    row(
+        &mut w,
+        [
+            "uav",
+            "other",
+            "min_distance_m",
+            "min_clearance_m",
+            "time_s",
+            "verdict",
+            "would_have_collided",
+        ]
+        .map(String::from),
     );
     for e in &s.encounters {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            e.uav,
-            e.other,
-            e.min_distance_m,
-            e.min_clearance_m,
-            e.time_s,
-            e.verdict,
-            e.would_have_collided.map_or("".into(), |b| b.to_string())
-        ));
+        row(
+            &mut w,
+            [
+                e.uav.clone(),
+                e.other.clone(),
+                e.min_distance_m.to_string(),
+                e.min_clearance_m.to_string(),
+                e.time_s.to_string(),
+                e.verdict.to_string(),
+                e.would_have_collided.map_or("".into(), |b| b.to_string()),
+            ],
+        );
     }
-    out
+    String::from_utf8(w.into_inner().expect("writing to memory")).expect("UTF-8 fields")
 }
 
 /// The cone check and gain bounds of one UAV against one body (what

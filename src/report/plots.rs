@@ -49,7 +49,28 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-/// Writes the per-UAV figures for `name`'s track; returns the files written.
+/// A file-name stem for an entity name that is safe inside any directory:
+/// ASCII letters, digits, `_` and `-` stay, every other byte becomes `%XX`
+/// (so `../../x` is `%2E%2E%2F%2E%2E%2Fx`: no separator, no `..`, never a
+/// path outside the directory); distinct names give distinct stems. An
+/// empty name is `%`.
+pub fn file_stem(name: &str) -> String {
+    if name.is_empty() {
+        return "%".into();
+    }
+    let mut out = String::with_capacity(name.len());
+    for b in name.bytes() {
+        if b.is_ascii_alphanumeric() || b == b'_' || b == b'-' {
+            out.push(b as char);
+        } else {
+            out.push_str(&format!("%{b:02X}"));
+        }
+    }
+    out
+}
+
+/// Writes the per-UAV figures for `name`'s track; returns the files written
+/// (named from [`file_stem`]`(name)`).
 /// `spheres` are the expanded obstacles (centre x, y, z and radius R_p, m),
 /// drawn as spheres on the 3-D trajectory and as circles on the horizontal
 /// track.
@@ -63,8 +84,9 @@ pub fn uav_figures(
     let circles: Vec<(f64, f64, f64)> = spheres.iter().map(|s| (s[0], s[1], s[3])).collect();
     let circles = &circles[..];
     let mut files = vec![];
+    let stem = file_stem(name);
     // Fig. 7/11: θ and ψ against time
-    let f = dir.join(format!("{name}_heading.png"));
+    let f = dir.join(format!("{stem}_heading.png"));
     {
         let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
         root.fill(&WHITE)?;
@@ -108,7 +130,7 @@ pub fn uav_figures(
     }
     files.push(f);
     // Fig. 8/12: normal overload against time
-    let f = dir.join(format!("{name}_overload.png"));
+    let f = dir.join(format!("{stem}_overload.png"));
     {
         let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
         root.fill(&WHITE)?;
@@ -135,7 +157,7 @@ pub fn uav_figures(
     }
     files.push(f);
     // Fig. 14: the horizontal track with the obstacle circles, equal axes
-    let f = dir.join(format!("{name}_track.png"));
+    let f = dir.join(format!("{stem}_track.png"));
     {
         let root = BitMapBackend::new(&f, (800, 800)).into_drawing_area();
         root.fill(&WHITE)?;
@@ -186,7 +208,7 @@ fn trajectory_3d(
     track: &[TrackPoint],
     spheres: &[[f64; 4]],
 ) -> PlotResult<PathBuf> {
-    let f = dir.join(format!("{name}_3d.png"));
+    let f = dir.join(format!("{}_3d.png", file_stem(name)));
     draw_3d(&f, name, track, spheres)?;
     Ok(f)
 }

@@ -27,12 +27,15 @@ use crate::sim::scenarios::{
 use crate::sim::{
     Flight, GainPolicy, Obstacle, ObstacleBundle, SimConfig, Uav, UavBundle, Verification,
 };
+use crate::sim::limits::{MAX_COORDINATE, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::verify::VerifyConfig;
 
 /// Largest scene file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 /// Most bodies (UAVs + obstacles, generated ones included) in a scene.
 pub const MAX_BODIES: usize = 200_000;
+/// Longest UAV or obstacle name, bytes.
+pub const MAX_NAME_BYTES: usize = 64;
 /// Most steps a scene may ask for.
 pub const MAX_STEPS: u64 = 100_000_000;
 
@@ -48,8 +51,9 @@ pub enum SceneError {
         /// Why.
         source: std::io::Error,
     },
-    /// The file is larger than [`MAX_FILE_BYTES`].
-    #[error("{path}: {bytes} bytes is larger than the limit of {MAX_FILE_BYTES} bytes")]
+    /// The file is larger than [`MAX_FILE_BYTES`] (`bytes` is its size, or
+    /// what was read of a stream before the limit was passed).
+    #[error("{path}: {bytes} bytes or more is larger than the limit of {MAX_FILE_BYTES} bytes")]
     TooLarge {
         /// The file.
         path: String,
@@ -374,23 +378,31 @@ pub struct Scene {
     pub sweep: Option<crate::sweep::Sweep>,
 }
 
-/// Reads, parses and validates a scene file.
+/// Reads, parses and validates a scene file. The read itself is bounded
+/// by [`MAX_FILE_BYTES`] (plus one byte to tell a file at the limit from a
+/// larger one), so a device or a pipe (`/dev/zero`, `/dev/stdin`) cannot
+/// make it read without end.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    use std::io::Read;
     let p = path.display().to_string();
-    let meta = std::fs::metadata(path).map_err(|source| SceneError::Io {
+    let io = |source| SceneError::Io {
         path: p.clone(),
         source,
-    })?;
-    if meta.len() > MAX_FILE_BYTES {
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    if let Ok(meta) = file.metadata()
+        && meta.is_file()
+        && meta.len() > MAX_FILE_BYTES
+    {
         return Err(SceneError::TooLarge {
             path: p,
             bytes: meta.len(),
         });
     }
-    let bytes = std::fs::read(path).map_err(|source| SceneError::Io {
-        path: p.clone(),
-        source,
-    })?;
+    let mut bytes = Vec::new();
+    file.take(MAX_FILE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
     parse_bytes(&p, &bytes)
 }
 
@@ -441,16 +453,33 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             Err(bad(
                 entity,
                 field,
-                format!("must be a finite number > 0, got {v}"),
+                format!("must be a finite number > 0, got {v:?}"),
+            ))
+        }
+    };
+    // a finite number > 0 and at most `max` (the physical ranges of
+    // `sim::limits`: finite values that overflow in flight are refused)
+    let bounded = |entity: &str, field: &'static str, v: f64, max: f64| {
+        if v.is_finite() && v > 0.0 && v <= max {
+            Ok(v)
+        } else {
+            Err(bad(
+                entity,
+                field,
+                format!("must be a finite number in (0, {max}], got {v:?}"),
             ))
         }
     };
     let finite3 = |entity: &str, field: &'static str, v: (f64, f64, f64)| {
         let d = DVec3::new(v.0, v.1, v.2);
-        if d.is_finite() {
+        if d.is_finite() && d.abs().max_element() <= MAX_COORDINATE {
             Ok(d)
         } else {
-            Err(bad(entity, field, format!("must be finite, got {v:?}")))
+            Err(bad(
+                entity,
+                field,
+                format!("must be finite, each coordinate within {MAX_COORDINATE} m, got {v:?}"),
+            ))
         }
     };
     let dt = positive("scene", "dt_s", f.dt_s)?;
@@ -470,13 +499,13 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         ..defaults.clone()
     };
     if let Some(v) = f.gravity_mps2 {
-        config.gravity = positive("scene", "gravity_mps2", v)?;
+        config.gravity = bounded("scene", "gravity_mps2", v, MAX_GRAVITY)?;
     }
     if let Some(v) = g.horizon_s {
         config.horizon = positive("guidance", "horizon_s", v)?;
     }
     if let Some(v) = g.sensing_range_m {
-        config.sensing_range = positive("guidance", "sensing_range_m", v)?;
+        config.sensing_range = bounded("guidance", "sensing_range_m", v, MAX_COORDINATE)?;
     }
     if let Some(v) = g.convergence_tolerance_deg {
         config.convergence_tolerance =
@@ -522,10 +551,26 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         }
     };
     let default_overload = match g.max_overload_g {
-        Some(v) => positive("guidance", "max_overload_g", v)?,
+        Some(v) => bounded("guidance", "max_overload_g", v, MAX_OVERLOAD_G)?,
         None => 5.0,
     };
 
+    // names become file names (encoded, `report::plots::file_stem`) and
+    // CSV fields (quoted): any text but control characters, short enough
+    // that an encoded name fits a file name
+    let name_ok = |name: &str| {
+        if name.is_empty() || name.len() > MAX_NAME_BYTES || name.chars().any(char::is_control) {
+            Err(bad(
+                name,
+                "name",
+                format!(
+                    "must be 1 to {MAX_NAME_BYTES} bytes without control characters, got {name:?}"
+                ),
+            ))
+        } else {
+            Ok(())
+        }
+    };
     let mut names = std::collections::HashSet::new();
     let generated: usize = f
         .generators
@@ -546,11 +591,12 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     }
     let mut obstacles = Vec::with_capacity(f.obstacles.len());
     for o in &f.obstacles {
+        name_ok(&o.name)?;
         if !names.insert(o.name.clone()) {
             return Err(bad(&o.name, "name", "duplicate name".into()));
         }
         let p = finite3(&o.name, "position_m", o.position_m)?;
-        let r = positive(&o.name, "radius_m", o.radius_m)?;
+        let r = bounded(&o.name, "radius_m", o.radius_m, MAX_COORDINATE)?;
         let obstacle = match &o.waypoints_m {
             None => {
                 if o.waypoint_speed_mps.is_some() || o.cyclic.is_some() {
@@ -565,6 +611,13 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                     "velocity_mps",
                     o.velocity_mps.unwrap_or((0.0, 0.0, 0.0)),
                 )?;
+                if v.length() > MAX_SPEED {
+                    return Err(bad(
+                        &o.name,
+                        "velocity_mps",
+                        format!("speed {} m/s exceeds {MAX_SPEED} m/s", v.length()),
+                    ));
+                }
                 Obstacle::moving(r, v)
             }
             Some(points) => {
@@ -587,7 +640,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                     .map(|w| finite3(&o.name, "waypoints_m", *w))
                     .collect::<Result<Vec<_>, _>>()?;
                 let speed = match o.waypoint_speed_mps {
-                    Some(v) => positive(&o.name, "waypoint_speed_mps", v)?,
+                    Some(v) => bounded(&o.name, "waypoint_speed_mps", v, MAX_SPEED)?,
                     None => {
                         return Err(bad(
                             &o.name,
@@ -603,11 +656,12 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     }
     let mut uavs = Vec::with_capacity(f.uavs.len());
     for u in &f.uavs {
+        name_ok(&u.name)?;
         if !names.insert(u.name.clone()) {
             return Err(bad(&u.name, "name", "duplicate name".into()));
         }
         let p = finite3(&u.name, "position_m", u.position_m)?;
-        let speed = positive(&u.name, "speed_mps", u.speed_mps)?;
+        let speed = bounded(&u.name, "speed_mps", u.speed_mps, MAX_SPEED)?;
         if !u.heading_deg.is_finite() {
             return Err(bad(
                 &u.name,
@@ -622,15 +676,15 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 format!("must be in [-90, 90], got {}", u.flight_path_deg),
             ));
         }
-        if !(u.radius_m.is_finite() && u.radius_m >= 0.0) {
+        if !(u.radius_m.is_finite() && (0.0..=MAX_COORDINATE).contains(&u.radius_m)) {
             return Err(bad(
                 &u.name,
                 "radius_m",
-                format!("must be finite and >= 0, got {}", u.radius_m),
+                format!("must be in [0, {MAX_COORDINATE}] m, got {}", u.radius_m),
             ));
         }
         let overload = match u.max_overload_g {
-            Some(v) => positive(&u.name, "max_overload_g", v)?,
+            Some(v) => bounded(&u.name, "max_overload_g", v, MAX_OVERLOAD_G)?,
             None => default_overload,
         };
         let mut uav = Uav::new(u.radius_m, overload).with_gain(gain_of(&u.name, u.gain)?);
@@ -656,9 +710,9 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         let who = format!("generators[{k}]");
         let fleet = |speed: f64, radius: Option<f64>| -> Result<Fleet, SceneError> {
             Ok(Fleet {
-                speed: positive(&who, "speed_mps", speed)?,
+                speed: bounded(&who, "speed_mps", speed, MAX_SPEED)?,
                 uav_radius: match radius {
-                    Some(r) => positive(&who, "uav_radius_m", r)?,
+                    Some(r) => bounded(&who, "uav_radius_m", r, MAX_COORDINATE)?,
                     None => Fleet::default().uav_radius,
                 },
                 max_overload: default_overload,
@@ -685,8 +739,8 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 uavs: *n,
                 obstacles: *m,
                 seed: *seed,
-                block: positive(&who, "block_m", *block_m)?,
-                speed: positive(&who, "speed_mps", *speed_mps)?,
+                block: bounded(&who, "block_m", *block_m, MAX_COORDINATE)?,
+                speed: bounded(&who, "speed_mps", *speed_mps, MAX_SPEED)?,
                 max_overload: default_overload,
                 gain: gain_of(&who, None)?,
                 ..CrossingFlows::default()
@@ -709,7 +763,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                         Layout::Sphere
                     },
                     uavs: *n,
-                    radius: positive(&who, "radius_m", *radius_m)?,
+                    radius: bounded(&who, "radius_m", *radius_m, MAX_COORDINATE)?,
                     centre: finite3(&who, "centre_m", centre_m.unwrap_or_default())?,
                     seed: *seed,
                     jitter: jitter_of(*jitter)?,
@@ -748,10 +802,10 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 }
                 let g = Grid {
                     counts: [counts.0, counts.1, counts.2],
-                    spacing: positive(&who, "spacing_m", *spacing_m)?,
+                    spacing: bounded(&who, "spacing_m", *spacing_m, MAX_COORDINATE)?,
                     centre: finite3(&who, "centre_m", *centre_m)?,
                     heading: heading_deg.to_radians(),
-                    distance: positive(&who, "distance_m", *distance_m)?,
+                    distance: bounded(&who, "distance_m", *distance_m, MAX_COORDINATE)?,
                     seed: *seed,
                     jitter: jitter_of(*jitter)?,
                     fleet: fleet(*speed_mps, *uav_radius_m)?,
@@ -787,9 +841,9 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                         format!("must exceed min_m on every axis, got {min_m:?} .. {max_m:?}"),
                     ));
                 }
-                let r0 = positive(&who, "radius_m", radius_m.0)?;
-                let r1 = positive(&who, "radius_m", radius_m.1)?;
-                let s_ok = |s: f64| s.is_finite() && s >= 0.0;
+                let r0 = bounded(&who, "radius_m", radius_m.0, MAX_COORDINATE)?;
+                let r1 = bounded(&who, "radius_m", radius_m.1, MAX_COORDINATE)?;
+                let s_ok = |s: f64| s.is_finite() && (0.0..=MAX_SPEED).contains(&s);
                 if r0 > r1 {
                     return Err(bad(
                         &who,
@@ -801,10 +855,10 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                     return Err(bad(
                         &who,
                         "speed_mps",
-                        format!("must be a range of finite speeds >= 0, got {speed_mps:?}"),
+                        format!("must be a range of speeds in [0, {MAX_SPEED}] m/s, got {speed_mps:?}"),
                     ));
                 }
-                ObstacleBox {
+                let made = ObstacleBox {
                     count: *count,
                     min,
                     max,
@@ -813,7 +867,21 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                     horizontal: horizontal.unwrap_or(false),
                     seed: *seed,
                 }
-                .generate(&mut occupied)
+                .generate(&mut occupied);
+                if made.obstacles.len() < *count {
+                    return Err(bad(
+                        &who,
+                        "count",
+                        format!(
+                            "placed only {} of {count} obstacles clear of each other and of \
+                             the bodies before them in {} draws: the box is too small for \
+                             this many obstacles of these radii",
+                            made.obstacles.len(),
+                            100usize.saturating_mul(*count)
+                        ),
+                    ));
+                }
+                made
             }
         };
         // ObstacleBox already registered its own obstacles

@@ -177,6 +177,7 @@ pub fn sense_neighbors(
         let mut old = vec![0u8; table_len];
         let mut shared: Vec<(u32, DVec3)> = Vec::new();
         let mut fresh: Vec<(u32, u8)> = Vec::new();
+        let mut ranked: Vec<(f64, u32)> = Vec::new();
         // each group member's bodies within reach
         let mut members: [Vec<u32>; SENSE_GROUP] = Default::default();
         for group in part.chunks_mut(SENSE_GROUP) {
@@ -228,7 +229,8 @@ pub fn sense_neighbors(
                     mask &= mask - 1;
                 }
             }
-            for (p, near) in group.iter_mut().zip(&members) {
+            for (p, near) in group.iter_mut().zip(members.iter_mut()) {
+                keep_nearest(near, p.position, physics, &mut ranked);
                 if p.keep {
                     for (&leaf, &due) in p.leaves.iter().zip(&p.dues) {
                         if let Some(o) = old.get_mut(leaf as usize) {
@@ -313,6 +315,41 @@ pub fn sense_neighbors(
     // above, the next new list would take the hole, away from its
     // neighbours)
     pending.clear();
+}
+
+/// The most bodies a UAV tracks: a search that finds more keeps the
+/// [`MAX_TRACKED`] nearest (centre distance at the search; ties by BVH
+/// leaf), in the search's order. It bounds what any scene can make the
+/// sensing hold (5 bytes a candidate: at most 1 GB for 200 000 UAVs, where
+/// a dense `Sphere` of 200 000 had exhausted 10 GB) and the bodies each
+/// guidance decision weighs, as a real sensor's track capacity does. No
+/// committed scene reaches it (the 1 000-UAV sphere's centre holds at most
+/// 1 099 bodies and its UAVs see far fewer within reach).
+pub const MAX_TRACKED: usize = 1024;
+
+/// Keeps the [`MAX_TRACKED`] bodies of `near` (BVH leaves) nearest to
+/// `position`, in their order; `ranked` is scratch.
+fn keep_nearest(
+    near: &mut Vec<u32>,
+    position: DVec3,
+    physics: &Physics,
+    ranked: &mut Vec<(f64, u32)>,
+) {
+    if near.len() <= MAX_TRACKED {
+        return;
+    }
+    ranked.clear();
+    ranked.extend(near.iter().map(|&leaf| {
+        let c = physics.sensed_centre(leaf).unwrap_or(DVec3::INFINITY);
+        ((c - position).length_squared(), leaf)
+    }));
+    let key = |a: &(f64, u32), b: &(f64, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let (_, &mut last, _) = ranked.select_nth_unstable_by(MAX_TRACKED - 1, key);
+    near.retain(|&leaf| {
+        let c = physics.sensed_centre(leaf).unwrap_or(DVec3::INFINITY);
+        key(&((c - position).length_squared(), leaf), &last).is_le()
+    });
+    debug_assert_eq!(near.len(), MAX_TRACKED);
 }
 
 /// How far a BVH search reaches ([`SimConfig::sense_every`]): the sensing

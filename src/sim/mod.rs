@@ -79,6 +79,7 @@
 
 mod components;
 pub mod convert;
+pub mod limits;
 pub mod guide;
 mod physics;
 pub mod scenarios;
@@ -242,12 +243,17 @@ impl SimConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), SimError> {
         check("dt", self.dt, self.dt > 0.0, "> 0 s")?;
-        check("gravity", self.gravity, self.gravity > 0.0, "> 0 m/s²")?;
+        check(
+            "gravity",
+            self.gravity,
+            self.gravity > 0.0 && self.gravity <= limits::MAX_GRAVITY,
+            "in (0, 250] m/s²",
+        )?;
         check(
             "sensing_range",
             self.sensing_range,
-            self.sensing_range > 0.0,
-            "> 0 m",
+            self.sensing_range > 0.0 && self.sensing_range <= limits::MAX_COORDINATE,
+            "in (0, 1e9] m",
         )?;
         if self.horizon.is_nan() || self.horizon <= 0.0 {
             return Err(SimError::Invalid {

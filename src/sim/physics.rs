@@ -11,6 +11,7 @@ use super::components::{
     Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
 use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
+use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT};
 
 /// Bit 64 of a collider's `user_data` marks a UAV; the low 64 bits are the
 /// entity.
@@ -158,15 +159,26 @@ impl Physics {
 
 fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(), SimError> {
     let f = flight.ok_or(SimError::MissingFlight)?;
-    let finite = |v: DVec3| v.is_finite();
+    let within = |v: DVec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
     super::check("UAV radius", uav.radius, uav.radius >= 0.0, ">= 0 m")?;
+    super::check(
+        "UAV radius",
+        uav.radius,
+        uav.radius <= MAX_COORDINATE,
+        "<= 1e9 m",
+    )?;
     super::check(
         "UAV max_overload",
         uav.max_overload,
-        uav.max_overload > 0.0,
-        "> 0 g",
+        uav.max_overload > 0.0 && uav.max_overload <= MAX_OVERLOAD_G,
+        "in (0, 100] g",
     )?;
-    super::check("UAV speed", f.speed, f.speed > 0.0, "> 0 m/s")?;
+    super::check(
+        "UAV speed",
+        f.speed,
+        f.speed > 0.0 && f.speed <= MAX_SPEED,
+        "in (0, 10000] m/s",
+    )?;
     super::check("UAV heading", f.heading, true, "finite")?;
     super::check(
         "UAV flight-path angle",
@@ -180,27 +192,31 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
         uav.min_speed > 0.0,
         "> 0 m/s",
     )?;
-    if uav.max_speed.is_nan() || uav.max_speed < uav.min_speed {
+    // infinite: no limit (the default)
+    if uav.max_speed.is_nan()
+        || uav.max_speed < uav.min_speed
+        || (uav.max_speed.is_finite() && uav.max_speed > MAX_SPEED_LIMIT)
+    {
         return Err(SimError::Invalid {
             what: "UAV max_speed",
             value: uav.max_speed,
-            expected: ">= min_speed",
+            expected: ">= min_speed and <= 20000 m/s (or infinite: no limit)",
         });
     }
-    if !finite(motion.position) {
+    if !within(motion.position) {
         return Err(SimError::Invalid {
             what: "UAV position",
             value: f64::NAN,
-            expected: "finite",
+            expected: "finite, each coordinate within 1e9 m",
         });
     }
     if let Some(goal) = uav.goal
-        && !finite(goal)
+        && !within(goal)
     {
         return Err(SimError::Invalid {
             what: "UAV goal",
             value: f64::NAN,
-            expected: "finite",
+            expected: "finite, each coordinate within 1e9 m",
         });
     }
     match uav.gain {
@@ -220,22 +236,37 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
 }
 
 fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
-    super::check("obstacle radius", o.radius, o.radius > 0.0, "> 0 m")?;
-    let bad = |what| SimError::Invalid {
+    super::check(
+        "obstacle radius",
+        o.radius,
+        o.radius > 0.0 && o.radius <= MAX_COORDINATE,
+        "in (0, 1e9] m",
+    )?;
+    let bad = |what, expected| SimError::Invalid {
         what,
         value: f64::NAN,
-        expected: "finite",
+        expected,
     };
-    if !motion.position.is_finite() {
-        return Err(bad("obstacle position"));
+    let within = |v: DVec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
+    let place = "finite, each coordinate within 1e9 m";
+    if !within(motion.position) {
+        return Err(bad("obstacle position", place));
     }
     match &o.path {
-        ObstaclePath::Constant(v) if !v.is_finite() => Err(bad("obstacle velocity")),
+        ObstaclePath::Constant(v) if !(v.is_finite() && v.length() <= MAX_SPEED) => Err(bad(
+            "obstacle velocity",
+            "finite, at most 10000 m/s",
+        )),
         ObstaclePath::Constant(_) => Ok(()),
         ObstaclePath::Waypoints { points, speed, .. } => {
-            super::check("obstacle speed", *speed, *speed > 0.0, "> 0 m/s")?;
-            if points.is_empty() || points.iter().any(|p| !p.is_finite()) {
-                Err(bad("obstacle waypoints"))
+            super::check(
+                "obstacle speed",
+                *speed,
+                *speed > 0.0 && *speed <= MAX_SPEED,
+                "in (0, 10000] m/s",
+            )?;
+            if points.is_empty() || points.iter().any(|p| !within(*p)) {
+                Err(bad("obstacle waypoints", place))
             } else {
                 Ok(())
             }
@@ -247,6 +278,15 @@ fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
 #[derive(Component)]
 pub(crate) struct Rejected;
 
+/// Marks a UAV that reached its goal and left the scene, so that its body
+/// is not created again. (Without it the arrived UAV got a new collider in
+/// the next step's `Sync` — it has no [`PhysicsHandle`] — and lost it again
+/// in `Actuate`, every step: others sensed it at its goal between the two,
+/// the verifier sampled it there, and each insertion made every UAV's
+/// neighbour search due at once.)
+#[derive(Component)]
+pub(crate) struct Departed;
+
 /// Creates a standalone ball collider for every new UAV and obstacle; invalid ones are logged as
 /// [`SimEventKind::Rejected`] and skipped. Refreshes the broad phase so the
 /// new bodies are sensed in this very step.
@@ -257,10 +297,10 @@ pub(crate) fn create_bodies(
     clock: Res<SimClock>,
     cfg: Res<SimConfig>,
     mut log: ResMut<SimLog>,
-    new: Query<
+    mut new: Query<
         (
             Entity,
-            &Motion,
+            &mut Motion,
             Option<&Uav>,
             Option<&Flight>,
             Option<&Obstacle>,
@@ -268,15 +308,16 @@ pub(crate) fn create_bodies(
         (
             Without<PhysicsHandle>,
             Without<Rejected>,
+            Without<Departed>,
             Or<(With<Uav>, With<Obstacle>)>,
         ),
     >,
 ) {
     let mut created = false;
-    for (entity, motion, uav, flight, obstacle) in &new {
+    for (entity, mut motion, uav, flight, obstacle) in &mut new {
         let result = match (uav, obstacle) {
-            (Some(u), _) => validate_uav(u, flight, motion).map(|_| (u.radius, true)),
-            (None, Some(o)) => validate_obstacle(o, motion).map(|_| (o.radius, false)),
+            (Some(u), _) => validate_uav(u, flight, &motion).map(|_| (u.radius, true)),
+            (None, Some(o)) => validate_obstacle(o, &motion).map(|_| (o.radius, false)),
             (None, None) => unreachable!("query filter"),
         };
         match result {
@@ -294,6 +335,10 @@ pub(crate) fn create_bodies(
                     (None, Some(o)) => obstacle_velocity(&mut o.clone(), motion.position, cfg.dt),
                     (None, None) => DVec3::ZERO,
                 };
+                // the verifier's first sample (before the first step)
+                // carries it too: its straight-line counterfactual starts
+                // with the velocity the body really has
+                motion.velocity = velocity;
                 // A zero-radius UAV still needs a collider to be sensed.
                 let h = physics.insert(entity, motion.position, velocity, radius.max(1e-6), is_uav);
                 physics.max_speed = physics.max_speed.max(velocity.length());
@@ -352,7 +397,10 @@ pub(crate) fn actuate_uavs(
     for (entity, uav, mut flight, mut motion, g, h) in &mut q {
         if g.mode == Mode::Arrived {
             physics.remove(entity);
-            commands.entity(entity).remove::<PhysicsHandle>();
+            commands
+                .entity(entity)
+                .remove::<PhysicsHandle>()
+                .insert(Departed);
             continue;
         }
         // the velocity at the start of the step: the last actuation's

@@ -413,7 +413,8 @@ pub struct ObstacleBox {
 impl ObstacleBox {
     /// The obstacles, not spawned, clear of `occupied` (which they are added
     /// to). Gives up after `100 × count` rejected draws, so a box too small
-    /// for its count yields fewer obstacles (see [`Generated::obstacles`]).
+    /// for its count yields fewer obstacles (see [`Generated::obstacles`];
+    /// the scene loader refuses such a generator by name).
     pub fn generate(&self, occupied: &mut Occupancy) -> Generated {
         let mut rng = SplitMix64::new(self.seed);
         let mut out = Generated::default();
@@ -493,8 +494,12 @@ impl Occupancy {
         let reach = r + self.largest;
         let span = (reach / self.cell).ceil() as i64;
         let (x, y, z) = self.key(p);
-        if span > 64 {
-            // a huge sphere: scan everything
+        // a huge sphere (more cells around it than occupied ones): scan
+        // every occupied cell instead, so that a query costs at most the
+        // number of placed spheres (radii far larger than the cells made a
+        // generator that could not place its bodies run for hours)
+        let side = 2 * span.min(1 << 20) + 1;
+        if side.saturating_mul(side).saturating_mul(side) > self.cells.len() as i64 {
             return self
                 .cells
                 .values()
