@@ -265,7 +265,8 @@ fn gains(
         (
             "--tolerance-deg",
             tolerance_deg,
-            in_range(tolerance_deg, 0.0, 0.5f64.to_degrees()) && tolerance_deg < 0.5f64.to_degrees(),
+            in_range(tolerance_deg, 0.0, 0.5f64.to_degrees())
+                && tolerance_deg < 0.5f64.to_degrees(),
             "in (0, 28.6) degrees",
         ),
     ];
@@ -510,7 +511,10 @@ fn run(
     }
     let listed = scene.uavs.len();
     let every = every.unwrap_or(if listed <= 100 { 1 } else { 0 });
-    let summary_path = summary_to.as_deref().filter(|p| *p != "-").map(PathBuf::from);
+    let summary_path = summary_to
+        .as_deref()
+        .filter(|p| *p != "-")
+        .map(PathBuf::from);
     let (summary_file, encounters_file, trajectory_file) = (
         out.join("summary.json"),
         out.join("encounters.csv"),
@@ -525,7 +529,8 @@ fn run(
         return code;
     }
     let open = |p: &std::path::Path| create_output(p);
-    let (mut summary_out, mut encounters_out) = match (open(&summary_file), open(&encounters_file)) {
+    let (mut summary_out, mut encounters_out) = match (open(&summary_file), open(&encounters_file))
+    {
         (Ok(a), Ok(b)) => (a, b),
         (Err(c), _) | (_, Err(c)) => return c,
     };

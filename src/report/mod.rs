@@ -31,10 +31,17 @@ pub struct ManeuverSummary {
     pub n_min: Option<f64>,
     /// N_max of the encounter when the manoeuvre started (`null`: unbounded).
     pub n_max: Option<f64>,
-    /// First time |η| reached the convergence tolerance, s.
+    /// First time |η| reached the convergence tolerance, s (`null`: never).
     pub converged_s: Option<f64>,
-    /// End time, s.
+    /// First time the law stopped because the straight relative line
+    /// already missed R_p, s (`null`: never). Not convergence: |η| can
+    /// still be above the tolerance then.
+    pub cleared_s: Option<f64>,
+    /// End time, s (`null`: still under way when the run ended).
     pub end_s: Option<f64>,
+    /// Why it ended: "passed", "lost", "replaced", "goal_reached"
+    /// (`null`: still under way).
+    pub end_reason: Option<&'static str>,
 }
 
 /// One UAV in the summary.
@@ -149,11 +156,9 @@ pub fn run_with(
     let every = every.max(1);
     // a CSV writer quotes what needs quoting (a name with a comma, a quote
     // or a line break cannot forge rows)
-    let mut trajectory = trajectory.take().map(|w| {
-        csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(w)
-    });
+    let mut trajectory = trajectory
+        .take()
+        .map(|w| csv::WriterBuilder::new().has_headers(false).from_writer(w));
     if let Some(w) = trajectory.as_mut() {
         w.write_record(TRAJECTORY_HEADER.trim_end().split(','))
             .map_err(csv_io)?;
@@ -283,16 +288,26 @@ pub fn run_with(
                 n_min: *n_min,
                 n_max: *n_max,
                 converged_s: None,
+                cleared_s: None,
                 end_s: None,
+                end_reason: None,
             }),
             SimEventKind::Converged { .. } => {
                 if let Some(m) = list.last_mut() {
                     m.converged_s.get_or_insert(ev.time);
                 }
             }
-            SimEventKind::ManeuverEnded { .. } => {
+            SimEventKind::Cleared { .. } => {
                 if let Some(m) = list.last_mut() {
-                    m.end_s.get_or_insert(ev.time);
+                    m.cleared_s.get_or_insert(ev.time);
+                }
+            }
+            SimEventKind::ManeuverEnded { reason, .. } => {
+                if let Some(m) = list.last_mut()
+                    && m.end_s.is_none()
+                {
+                    m.end_s = Some(ev.time);
+                    m.end_reason = Some(reason.name());
                 }
             }
             _ => {}

@@ -21,13 +21,13 @@ use glam::DVec3;
 use serde::Deserialize;
 use thiserror::Error;
 
+use crate::sim::limits::{MAX_COORDINATE, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::sim::scenarios::{
     Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
 };
 use crate::sim::{
     Flight, GainPolicy, Obstacle, ObstacleBundle, SimConfig, Uav, UavBundle, Verification,
 };
-use crate::sim::limits::{MAX_COORDINATE, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::verify::VerifyConfig;
 
 /// Largest scene file read, bytes.
@@ -855,7 +855,9 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                     return Err(bad(
                         &who,
                         "speed_mps",
-                        format!("must be a range of speeds in [0, {MAX_SPEED}] m/s, got {speed_mps:?}"),
+                        format!(
+                            "must be a range of speeds in [0, {MAX_SPEED}] m/s, got {speed_mps:?}"
+                        ),
                     ));
                 }
                 let made = ObstacleBox {

@@ -228,6 +228,9 @@ pub struct Guidance {
     pub saturated: bool,
     /// The current manoeuvre has converged (|η| reached the tolerance).
     pub converged: bool,
+    /// The current manoeuvre's law has stopped at least once because the
+    /// straight relative line already missed R_p.
+    pub cleared: bool,
     /// Manoeuvres started so far.
     pub maneuvers: u32,
     /// The last guidance error (the UAV then holds course for that step).

@@ -73,7 +73,7 @@ use super::components::{
     DUE_NEVER, DUE_REBASE, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
 };
 use super::convert::to_na;
-use super::{GainPolicy, Physics, SimConfig, SimEventKind};
+use super::{EndReason, GainPolicy, Physics, SimConfig, SimEventKind};
 use crate::guidance::cone::predicted_or_window;
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
@@ -879,7 +879,7 @@ fn guide_core(
         return;
     }
     if goal_reached(uav, motion, v_uav, cfg) {
-        end_maneuver(g);
+        end_maneuver(g, EndReason::GoalReached);
         g.mode = Mode::Arrived;
         g.events.push(SimEventKind::GoalReached);
         return;
@@ -971,7 +971,7 @@ fn guide_core(
 
     // The current manoeuvre: still under way?
     if g.mode == Mode::Avoiding && current.is_none() {
-        end_maneuver(g);
+        end_maneuver(g, EndReason::Lost);
     }
     let current_tca = current
         .as_ref()
@@ -1087,13 +1087,17 @@ fn guide_core(
         };
         let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
         if let Some(old) = replaced {
-            g.events.push(SimEventKind::ManeuverEnded { threat: old });
+            g.events.push(SimEventKind::ManeuverEnded {
+                threat: old,
+                reason: EndReason::Replaced,
+            });
         }
         g.mode = Mode::Avoiding;
         g.threat = Some(other);
         g.side = Some(side);
         g.gain = Some(gain);
         g.converged = false;
+        g.cleared = false;
         g.maneuvers += 1;
         g.events.push(SimEventKind::ManeuverStarted {
             threat: other,
@@ -1117,7 +1121,7 @@ fn guide_core(
         };
         match maneuver_step(&state, geom, side, &mcfg, cfg.dt) {
             Ok(step) if step.status == ManeuverStatus::Passed => {
-                end_maneuver(g);
+                end_maneuver(g, EndReason::Passed);
             }
             Ok(step) => {
                 g.status = Some(step.status);
@@ -1128,15 +1132,16 @@ fn guide_core(
                     g.overload = c.overload;
                     g.saturated = c.saturated;
                 }
-                if !g.converged
-                    && matches!(
-                        step.status,
-                        ManeuverStatus::Tracking | ManeuverStatus::Clear
-                    )
-                {
-                    g.converged = true;
-                    if let Some(t) = g.threat {
+                // convergence (|η| within the tolerance) and the law's stop
+                // on a straight line already clear are reported apart
+                if let Some(t) = g.threat {
+                    if !g.converged && step.status == ManeuverStatus::Tracking {
+                        g.converged = true;
                         g.events.push(SimEventKind::Converged { threat: t });
+                    }
+                    if !g.cleared && step.status == ManeuverStatus::Clear {
+                        g.cleared = true;
+                        g.events.push(SimEventKind::Cleared { threat: t });
                     }
                 }
                 return;
@@ -1259,11 +1264,12 @@ fn segment_distance(start: DVec3, step: DVec3, point: DVec3) -> f64 {
     (start + step * s - point).length()
 }
 
-fn end_maneuver(g: &mut Guidance) {
+fn end_maneuver(g: &mut Guidance, reason: EndReason) {
     if g.mode == Mode::Avoiding
         && let Some(t) = g.threat
     {
-        g.events.push(SimEventKind::ManeuverEnded { threat: t });
+        g.events
+            .push(SimEventKind::ManeuverEnded { threat: t, reason });
     }
     g.mode = Mode::Resuming;
     g.threat = None;

@@ -79,8 +79,8 @@
 
 mod components;
 pub mod convert;
-pub mod limits;
 pub mod guide;
+pub mod limits;
 mod physics;
 pub mod scenarios;
 
@@ -327,16 +327,25 @@ pub enum SimEventKind {
         /// It replaced a manoeuvre against this other threat.
         replaced: Option<Entity>,
     },
-    /// |η| fell to the convergence tolerance for the first time.
+    /// |η| fell to the convergence tolerance for the first time in this
+    /// manoeuvre (the velocity is on the avoidance vector).
     Converged {
         /// The threat.
         threat: Entity,
     },
-    /// The manoeuvre ended (the tangent point was passed, the threat was no
-    /// longer sensed, or it was replaced).
+    /// The law stopped commanding for the first time in this manoeuvre
+    /// because the straight relative line already misses R_p (|η| may
+    /// still be above the tolerance: this is not convergence).
+    Cleared {
+        /// The threat.
+        threat: Entity,
+    },
+    /// The manoeuvre ended.
     ManeuverEnded {
         /// The threat.
         threat: Entity,
+        /// Why.
+        reason: EndReason,
     },
     /// The UAV reached its goal.
     GoalReached,
@@ -350,6 +359,31 @@ pub enum SimEventKind {
     Error(GuidanceError),
     /// A spawned entity was rejected (no body was created for it).
     Rejected(SimError),
+}
+
+/// Why a manoeuvre ended ([`SimEventKind::ManeuverEnded`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum EndReason {
+    /// The closest approach in the manoeuvre plane is behind.
+    Passed,
+    /// The threat is no longer sensed or evaluated.
+    Lost,
+    /// A manoeuvre against another threat replaced it.
+    Replaced,
+    /// The UAV reached its goal.
+    GoalReached,
+}
+
+impl EndReason {
+    /// Lower-case snake-case name, as used in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Passed => "passed",
+            EndReason::Lost => "lost",
+            EndReason::Replaced => "replaced",
+            EndReason::GoalReached => "goal_reached",
+        }
+    }
 }
 
 /// One event.

@@ -10,8 +10,8 @@ use rapier3d_f64::prelude::*;
 use super::components::{
     Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
-use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT};
+use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 
 /// Bit 64 of a collider's `user_data` marks a UAV; the low 64 bits are the
 /// entity.
@@ -253,10 +253,9 @@ fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
         return Err(bad("obstacle position", place));
     }
     match &o.path {
-        ObstaclePath::Constant(v) if !(v.is_finite() && v.length() <= MAX_SPEED) => Err(bad(
-            "obstacle velocity",
-            "finite, at most 10000 m/s",
-        )),
+        ObstaclePath::Constant(v) if !(v.is_finite() && v.length() <= MAX_SPEED) => {
+            Err(bad("obstacle velocity", "finite, at most 10000 m/s"))
+        }
         ObstaclePath::Constant(_) => Ok(()),
         ObstaclePath::Waypoints { points, speed, .. } => {
             super::check(

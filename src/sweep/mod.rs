@@ -307,13 +307,29 @@ pub struct RunRecord {
     pub peak_overload_g: f64,
     /// Steps the command was saturated (demand above the maximum overload).
     pub saturated_steps: u64,
-    /// Completion time (converged − start), s; NaN if it never converged.
+    /// Completion time, s: the first of convergence (|η| within the
+    /// tolerance) and the law's stop on a straight relative line already
+    /// clear of R_p, less the start; NaN if neither came.
     pub completion_s: f64,
 }
 
 /// Runs run `index` of the sweep: one UAV and one obstacle through the
 /// plugin and the verifier, with the scene's settings (dt, guidance, g).
 pub fn run_one(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> RunRecord {
+    let (s, d) = encounter(scene, sweep, seed, index);
+    let rp = d.obstacle_radius + sweep.uav_radius;
+    let summary = report::run(&s, |_, _| {});
+    record(index, &d, rp, &summary)
+}
+
+/// The scene of run `index` (one UAV, one obstacle, the scene's settings,
+/// run until well past the straight line's closest approach), to run or
+/// inspect on its own.
+pub fn encounter_scene(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> Scene {
+    encounter(scene, sweep, seed, index).0
+}
+
+fn encounter(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> (Scene, Draw) {
     let d = sweep.draw(seed, index);
     let uav = Uav::new(sweep.uav_radius, sweep.max_overload).with_gain(d.gain);
     let rp = d.obstacle_radius + sweep.uav_radius;
@@ -336,7 +352,10 @@ pub fn run_one(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> RunRecord
     let until = 1.5 * d.t_ca + 10.0;
     s.steps = s.steps.min((until / s.config.dt).ceil() as u64).max(1);
     s.until_goals = false;
-    let summary = report::run(&s, |_, _| {});
+    (s, d)
+}
+
+fn record(index: u64, d: &Draw, rp: f64, summary: &report::Summary) -> RunRecord {
     let u = &summary.uavs[0];
     let m = u.maneuvers.first();
     let n = m.map_or(f64::NAN, |m| m.gain_n);
@@ -366,8 +385,17 @@ pub fn run_one(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> RunRecord
         min_clearance_m: e.map_or(f64::INFINITY, |e| e.min_clearance_m),
         peak_overload_g: u.peak_overload_g,
         saturated_steps: u.saturated_steps,
+        // completed: |η| reached the tolerance, or the law stopped because
+        // the straight relative line already missed R_p, whichever came
+        // first (the summary tells the two apart)
         completion_s: m
-            .and_then(|m| m.converged_s.map(|c| c - m.start_s))
+            .and_then(|m| {
+                let done = match (m.converged_s, m.cleared_s) {
+                    (Some(a), Some(b)) => Some(a.min(b)),
+                    (a, b) => a.or(b),
+                };
+                done.map(|c| c - m.start_s)
+            })
             .unwrap_or(f64::NAN),
     }
 }
