@@ -1,5 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
+// `unsafe` only in `sim::simd` (one SIMD compare, one prefetch hint)
+#![deny(unsafe_code)]
 
 pub mod guidance;
 pub mod report;

@@ -83,6 +83,8 @@ pub mod guide;
 pub mod limits;
 mod physics;
 pub mod scenarios;
+#[allow(unsafe_code)]
+mod simd;
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::ScheduleLabel;
