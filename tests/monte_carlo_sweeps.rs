@@ -65,9 +65,10 @@ fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
         a.moving_obstacle
     );
     // every pass outside R_p, at least by the margin aimed for (0.5 %) less
-    // one step's graze
+    // one step's graze (dt 0.01 s at up to 300 m/s: millimetres, at most
+    // 1e-4 R_p here); the README's 0.00500 R_p
     let worst = a.min_clearance_fraction.min.unwrap();
-    assert!(worst > 0.004, "worst clearance {worst} R_p");
+    assert!(worst >= 0.005 - 1e-4, "worst clearance {worst} R_p");
 }
 
 #[test]

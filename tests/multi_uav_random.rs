@@ -2,11 +2,12 @@
 //! through random moving obstacles (seeds 1–4), and the 1 000-UAV crossing
 //! flows with the two seeds that collided before the first-step obstacle
 //! velocity fix (2 and 6; seed 2 kept one until the plan against every
-//! threat, `SimConfig::multi_threat`; both have none now). Collisions are
-//! counted and printed per seed, not asserted away: with several agents the
-//! PN law is a heuristic (README, "Guarantees and limits"). What the test
-//! does assert: the verifier's count, the summary and the encounters agree;
-//! every collision is a negative surface gap; no state is NaN.
+//! threat, `SimConfig::multi_threat`; both have none now). With several
+//! agents the PN law is a heuristic (README, "Guarantees and limits"), so
+//! this is a regression test of these six scenes, not a guarantee: it
+//! asserts they stay collision-free with every UAV at its goal, that the
+//! verifier's count, the summary and the encounters agree, that every
+//! collision is a negative surface gap and that no state is NaN.
 //!
 //! Investigated: the crossing-flow collisions were each one UAV between two
 //! obstacles close together: under the one-threat law it avoided the more
@@ -57,6 +58,7 @@ fn crossing_text(seed: u64) -> String {
 #[test]
 fn random_multi_uav_scenes_report_every_collision() {
     let mut total = 0;
+    let mut all_reached = true;
     let texts = (1..=4u64)
         .map(|s| (format!("grids seed {s}"), scene_text(s)))
         .chain([2u64, 6].map(|s| (format!("crossing flows seed {s}"), crossing_text(s))));
@@ -85,6 +87,7 @@ fn random_multi_uav_scenes_report_every_collision() {
             .iter()
             .filter(|u| u.reached_goal == Some(true))
             .count();
+        all_reached &= reached == s.uavs.len();
         let closest = s
             .encounters
             .iter()
@@ -106,4 +109,6 @@ fn random_multi_uav_scenes_report_every_collision() {
         total += s.collisions;
     }
     println!("{total} collisions over the 6 scenes");
+    assert_eq!(total, 0, "collisions over the 6 scenes");
+    assert!(all_reached, "a UAV did not reach its goal");
 }

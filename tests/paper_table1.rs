@@ -182,10 +182,48 @@ fn n_2_6_converges_in_the_time_the_completion_formulas_give() {
         assert!(s.peak_overload.0 < 5.0 && !s.ever_saturated);
         assert_overload_non_increasing(&r);
         // the avoidance vector rotates during the turn: the final heading is
-        // not σ1 + ε1 (NOTES.md)
+        // not σ1 + ε1 (NOTES.md) but the tangent of the R_p circle where the
+        // pass is closest (the heading held after the pass)
         let fh = s.final_uav.heading.to_degrees();
         assert!(fh > 143.13 + 1.0, "final heading {fh}");
+        assert_final_heading_is_the_tangent_at_the_pass(&r);
     }
+}
+
+/// The heading held after the pass is the tangent of the horizontal R_p
+/// circle at the closest horizontal point (perpendicular to the radius
+/// there), to the convergence tolerance plus one step's turn: derived from
+/// the trajectory alone, independently of the law's own angles.
+fn assert_final_heading_is_the_tangent_at_the_pass(r: &EncounterRun) {
+    let c = obstacle().position;
+    let closest = r
+        .samples
+        .iter()
+        .min_by(|a, b| {
+            let h =
+                |s: &pn_avoid::guidance::integrate::Sample| (s.uav.position.xy() - c.xy()).norm();
+            h(a).total_cmp(&h(b))
+        })
+        .unwrap();
+    let radial = closest.uav.position.xy() - c.xy();
+    let alpha = radial.y.atan2(radial.x);
+    let fh = r.summary.final_uav.heading;
+    let wrap = |a: f64| {
+        (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+    };
+    let off = [
+        alpha + std::f64::consts::FRAC_PI_2,
+        alpha - std::f64::consts::FRAC_PI_2,
+    ]
+    .iter()
+    .map(|t| wrap(fh - t).abs())
+    .fold(f64::INFINITY, f64::min);
+    assert!(
+        off.to_degrees() <= 0.2,
+        "final heading {:.3}° is {:.3}° off the tangent at the pass",
+        fh.to_degrees(),
+        off.to_degrees()
+    );
 }
 
 fn assert_overload_non_increasing(r: &EncounterRun) {
@@ -225,7 +263,21 @@ fn n_165_starts_at_the_overload_limit_and_converges_in_seconds() {
         assert!(r.samples[0].saturated);
         assert_overload_non_increasing(&r);
         let t = s.maneuver.unwrap().converged.unwrap();
-        // paper: "converges when t = 2.3 s"; we find 1.7 s (README)
-        assert!(t > 1.0 && t < 2.5, "converged at {t}");
+        // paper: "converges when t = 2.3 s"; we find 1.7 s (README). The
+        // exact-geometry completion time of the unsaturated law is a lower
+        // bound (saturation only slows the turn), and the saturated phase
+        // is short: within 10 % of it, and the two step sizes agree to a
+        // few steps (zero-order hold, O(dt)).
+        let m = s.maneuver.unwrap();
+        let v = 244.0 * 35f64.to_radians().cos();
+        let eps = DEFAULT_CONVERGENCE_TOLERANCE.sin();
+        let exact = completion_time_exact(165.0, m.eta0, 14_000.0, v, RP, eps).unwrap();
+        assert!(
+            t >= exact.time - 5.0 * dt && t <= 1.1 * exact.time + 5.0 * dt,
+            "converged at {t}, unsaturated exact {}",
+            exact.time
+        );
+        assert!((t - 1.72).abs() <= 0.02, "the README's 1.72 s: {t}");
+        assert_final_heading_is_the_tangent_at_the_pass(&r);
     }
 }

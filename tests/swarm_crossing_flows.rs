@@ -168,6 +168,12 @@ fn thousand_uavs_cross_with_no_penetration_and_all_arrive() {
         r.verifier.0, r.verifier.1, r.verifier.2
     );
     assert_eq!(r.uavs, 1000);
+    // the README's "0 collisions" on this test, by the independent verifier
+    assert_eq!(r.verifier.0, 0, "verifier collisions");
+    assert!(
+        r.verifier.1 > 0,
+        "tangent misses: the pairs did avoid each other"
+    );
     assert!(fraction > 0.5, "only {:.1} % manoeuvred", 100.0 * fraction);
     assert!(
         r.penetrations.is_empty(),
