@@ -11,7 +11,7 @@
 //! * Sharding: shards merged by `pn-avoid merge` give byte for byte the
 //!   files one unsharded run writes, and the thread count changes nothing.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use pn_avoid::sweep::{aggregate, run_many};
@@ -171,6 +171,7 @@ fn shards_merge_into_the_one_machine_result() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("different sweeps"));
+    merge_refuses_what_it_cannot_trust(&dir, &shards);
     // bad usage
     for args in [
         vec!["--runs", "0"],
@@ -193,4 +194,113 @@ fn shards_merge_into_the_one_machine_result() {
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("no `sweep` section"));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn merge_cli(shards: &[&Path], out: &Path, extra: &[&str]) -> (Option<i32>, String) {
+    let o = Command::new(BIN)
+        .arg("merge")
+        .args(shards)
+        .args(["--no-plots", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// Rows that this program cannot have written, a scene of the same name
+/// but other content, a missing shard, `--out` on a shard: refused (or,
+/// for the missing shard with `--allow-partial`, marked).
+fn merge_refuses_what_it_cannot_trust(dir: &Path, shards: &[PathBuf]) {
+    let bad = dir.join("bad_merge");
+    // a forged row in a copy of shard 1
+    let forge = |name: &str, edit: &dyn Fn(&str) -> String| {
+        let d = dir.join(name);
+        std::fs::create_dir_all(&d).unwrap();
+        std::fs::copy(shards[1].join("sweep.json"), d.join("sweep.json")).unwrap();
+        let csv = std::fs::read_to_string(shards[1].join("runs.csv")).unwrap();
+        std::fs::write(d.join("runs.csv"), edit(&csv)).unwrap();
+        d
+    };
+    let second_row = |csv: &str, f: &dyn Fn(Vec<String>) -> Vec<String>| {
+        let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+        let fields: Vec<String> = lines[1].split(',').map(String::from).collect();
+        lines[1] = f(fields).join(",");
+        lines.join("\n") + "\n"
+    };
+    let cases: Vec<(&str, Box<dyn Fn(Vec<String>) -> Vec<String>>, &str)> = vec![
+        (
+            "verdict",
+            Box::new(|mut f| {
+                f[15] = "fine".into();
+                f
+            }),
+            "unknown verdict",
+        ),
+        (
+            "contradiction",
+            Box::new(|mut f| {
+                f[15] = "clear_miss".into();
+                f[16] = "-500".into();
+                f
+            }),
+            "contradicts",
+        ),
+        (
+            "nan",
+            Box::new(|mut f| {
+                f[1] = "NaN".into();
+                f
+            }),
+            "finite",
+        ),
+        (
+            "beyond",
+            Box::new(|mut f| {
+                f[0] = "999".into();
+                f
+            }),
+            "beyond",
+        ),
+    ];
+    for (name, edit, needle) in &cases {
+        let d = forge(name, &|csv: &str| second_row(csv, edit));
+        let (code, err) = merge_cli(&[&shards[0], &d, &shards[2]], &bad, &[]);
+        assert_eq!(code, Some(2), "{name}: {err}");
+        assert!(err.contains(needle), "{name}: {err}");
+    }
+    // same name and seed, other content: the fingerprint differs
+    let d = dir.join("other_scene");
+    std::fs::create_dir_all(&d).unwrap();
+    let json = std::fs::read_to_string(shards[1].join("sweep.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let print = v["scene_fingerprint"].as_str().unwrap().to_string();
+    assert_eq!(print.len(), 16, "{print}");
+    std::fs::write(
+        d.join("sweep.json"),
+        json.replace(&print, "0123456789abcdef"),
+    )
+    .unwrap();
+    std::fs::copy(shards[1].join("runs.csv"), d.join("runs.csv")).unwrap();
+    let (code, err) = merge_cli(&[&shards[0], &d, &shards[2]], &bad, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("different sweeps"), "{err}");
+    // a missing shard: refused, or marked partial
+    let (code, err) = merge_cli(&[&shards[0], &shards[2]], &bad, &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("missing"), "{err}");
+    let (code, err) = merge_cli(&[&shards[0], &shards[2]], &bad, &["--allow-partial"]);
+    assert_eq!(code, Some(0), "{err}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(bad.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(v["runs_missing"], 10);
+    // --out on a shard's own folder
+    let before = std::fs::read(shards[0].join("runs.csv")).unwrap();
+    let (code, err) = merge_cli(&[&shards[0], &shards[1], &shards[2]], &shards[0], &[]);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("refusing to overwrite"), "{err}");
+    assert_eq!(std::fs::read(shards[0].join("runs.csv")).unwrap(), before);
 }

@@ -93,6 +93,10 @@ enum Command {
         /// Do not draw the histogram.
         #[arg(long)]
         no_plots: bool,
+        /// Merge even when runs are missing; sweep.json then records how
+        /// many (`runs_missing`).
+        #[arg(long)]
+        allow_partial: bool,
     },
     /// N_min, N_max and t_max for one UAV against one obstacle.
     Gains {
@@ -152,7 +156,8 @@ fn main() -> ExitCode {
             shards,
             out,
             no_plots,
-        } => merge(shards, out, no_plots),
+            allow_partial,
+        } => merge(shards, out, no_plots, allow_partial),
         Command::Run {
             scene,
             out,
@@ -664,10 +669,37 @@ fn run(
 #[derive(serde::Serialize, serde::Deserialize)]
 struct SweepMeta {
     scene: String,
+    /// A fingerprint of the scene file's bytes (FNV-1a, 64 bits, hex):
+    /// shards of different scenes with the same name do not merge.
+    scene_fingerprint: String,
     seed: u64,
     runs_requested: u64,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     shard: Option<String>,
+    /// Runs of the sweep missing from this result (a merge of some of its
+    /// shards, with `--allow-partial`); 0 for a complete one.
+    #[serde(default)]
+    runs_missing: u64,
+}
+
+/// The scene file's fingerprint for [`SweepMeta`]: FNV-1a over its bytes
+/// (read bounded, as the loader reads them).
+fn fingerprint(path: &std::path::Path) -> Result<String, ExitCode> {
+    use std::io::Read;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| {
+            f.take(pn_avoid::scene::MAX_FILE_BYTES + 1)
+                .read_to_end(&mut bytes)
+        })
+        .map_err(|e| {
+            eprintln!("error: {}: {e}", path.display());
+            ExitCode::from(2)
+        })?;
+    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    Ok(format!("{h:016x}"))
 }
 
 fn parse_shard(s: &str) -> Option<(u64, u64)> {
@@ -753,6 +785,13 @@ fn sweep(
         eprintln!("error: {}: no `sweep` section", path.display());
         return ExitCode::from(2);
     };
+    let print = match fingerprint(&path) {
+        Ok(p) => p,
+        Err(c) => return c,
+    };
+    if let Err(c) = distinct_outputs(&[&path], &[out.join("sweep.json"), out.join("runs.csv")]) {
+        return c;
+    }
     if runs == 0 || runs > pn_avoid::sweep::MAX_RUNS {
         eprintln!("error: --runs must be in 1..={}", pn_avoid::sweep::MAX_RUNS);
         return ExitCode::from(2);
@@ -784,14 +823,30 @@ fn sweep(
     bar.finish_and_clear();
     let meta = SweepMeta {
         scene: scene.name.clone(),
+        scene_fingerprint: print,
         seed,
         runs_requested: runs,
         shard: (k > 1).then(|| format!("{i}/{k}")),
+        runs_missing: 0,
     };
     write_sweep(&out, &meta, &records, no_plots)
 }
 
-fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
+/// `pn-avoid merge`: the shards must be of one sweep (same scene name and
+/// fingerprint, seed and run count), every row valid and inside the sweep,
+/// and together complete — or, with `--allow-partial`, the result says how
+/// many runs are missing. `--out` may not be one of the shards' folders.
+fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool, allow_partial: bool) -> ExitCode {
+    if let Some(c) = canonical(&out)
+        && let Some(d) = shards.iter().find(|d| canonical(d).as_ref() == Some(&c))
+    {
+        eprintln!(
+            "error: --out {} is the shard {}: refusing to overwrite it",
+            out.display(),
+            d.display()
+        );
+        return ExitCode::from(2);
+    }
     let mut metas: Vec<SweepMeta> = Vec::new();
     let mut parts = Vec::new();
     for dir in &shards {
@@ -809,6 +864,15 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
         });
         match (meta, records) {
             (Ok(m), Ok(r)) => {
+                if let Some(bad) = r.iter().find(|r| r.index >= m.runs_requested) {
+                    eprintln!(
+                        "error: {}: run {} is beyond the sweep's {} runs",
+                        dir.join("runs.csv").display(),
+                        bad.index,
+                        m.runs_requested
+                    );
+                    return ExitCode::from(2);
+                }
                 metas.push(m);
                 parts.push(r);
             }
@@ -820,11 +884,21 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
     }
     let first = &metas[0];
     if let Some(m) = metas.iter().find(|m| {
-        m.scene != first.scene || m.seed != first.seed || m.runs_requested != first.runs_requested
+        m.scene != first.scene
+            || m.scene_fingerprint != first.scene_fingerprint
+            || m.seed != first.seed
+            || m.runs_requested != first.runs_requested
     }) {
         eprintln!(
-            "error: shards of different sweeps: {} seed {} runs {} vs {} seed {} runs {}",
-            first.scene, first.seed, first.runs_requested, m.scene, m.seed, m.runs_requested
+            "error: shards of different sweeps: {} ({}) seed {} runs {} vs {} ({}) seed {} runs {}",
+            first.scene,
+            first.scene_fingerprint,
+            first.seed,
+            first.runs_requested,
+            m.scene,
+            m.scene_fingerprint,
+            m.seed,
+            m.runs_requested
         );
         return ExitCode::from(2);
     }
@@ -835,20 +909,29 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if records.len() as u64 != first.runs_requested
-        || records.iter().enumerate().any(|(k, r)| r.index != k as u64)
-    {
+    let missing = first.runs_requested - records.len() as u64;
+    if missing > 0 {
+        if !allow_partial {
+            eprintln!(
+                "error: the shards hold {} of the sweep's {} runs ({missing} missing); \
+                 merge every shard, or pass --allow-partial for a result marked partial",
+                records.len(),
+                first.runs_requested
+            );
+            return ExitCode::from(2);
+        }
         eprintln!(
-            "warning: the shards hold {} of the sweep's {} runs; the result covers those",
-            records.len(),
+            "warning: partial result: {missing} of the sweep's {} runs are missing",
             first.runs_requested
         );
     }
     let meta = SweepMeta {
         scene: first.scene.clone(),
+        scene_fingerprint: first.scene_fingerprint.clone(),
         seed: first.seed,
         runs_requested: first.runs_requested,
         shard: None,
+        runs_missing: missing,
     };
     write_sweep(&out, &meta, &records, no_plots)
 }

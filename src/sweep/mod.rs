@@ -674,8 +674,69 @@ pub fn parse_runs_csv(text: &str) -> Result<Vec<RunRecord>, String> {
             saturated_steps: f[18].parse().map_err(|_| at("saturated_steps"))?,
             completion_s: num(19)?,
         });
+        check_record(out.last().expect("just pushed"))
+            .map_err(|e| format!("line {}: {e}", k + 2))?;
     }
     Ok(out)
+}
+
+/// A row of `runs.csv` is one this program can have written: a known
+/// verdict, plane and side; a clearance that agrees with the verdict; no
+/// NaN where a number is always known; N, N_min and N_max known exactly
+/// when the UAV manoeuvred.
+pub fn check_record(r: &RunRecord) -> Result<(), String> {
+    let finite = [
+        ("speed_mps", r.speed_mps),
+        ("heading_deg", r.heading_deg),
+        ("flight_path_deg", r.flight_path_deg),
+        ("distance_m", r.distance_m),
+        ("rp_m", r.rp_m),
+        ("obstacle_speed_mps", r.obstacle_speed_mps),
+        ("aim_offset", r.aim_offset),
+        ("peak_overload_g", r.peak_overload_g),
+    ];
+    if let Some((f, v)) = finite.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(format!("{f} = {v} must be finite"));
+    }
+    if r.speed_mps <= 0.0 || r.rp_m <= 0.0 || r.distance_m <= 0.0 || r.peak_overload_g < 0.0 {
+        return Err("speed, R_p and distance must be > 0, the overload >= 0".into());
+    }
+    if r.min_clearance_m.is_nan() {
+        return Err("min_clearance_m is NaN".into());
+    }
+    // the verdict's bands (verify::verdict): a collision is below zero, a
+    // miss at or above minus the tolerance (at most 1 % of R_p), a clear
+    // miss above zero
+    let ok = match r.verdict.as_str() {
+        "collision" => r.min_clearance_m < 0.0,
+        "tangent_miss" => r.min_clearance_m >= -0.01 * r.rp_m,
+        "clear_miss" => r.min_clearance_m > 0.0,
+        v => return Err(format!("unknown verdict `{v}`")),
+    };
+    if !ok {
+        return Err(format!(
+            "min_clearance_m = {} contradicts the verdict `{}`",
+            r.min_clearance_m, r.verdict
+        ));
+    }
+    let planes_ok = match (r.maneuvered, r.plane.as_str(), r.side.as_str()) {
+        (false, "", "") => true,
+        (true, "horizontal", "left" | "right") | (true, "vertical", "up" | "down") => true,
+        _ => false,
+    };
+    if !planes_ok {
+        return Err(format!(
+            "plane `{}` and side `{}` do not fit maneuvered = {}",
+            r.plane, r.side, r.maneuvered
+        ));
+    }
+    if r.maneuvered && !(r.gain_n.is_finite() && r.gain_n > crate::guidance::GAIN_LOWER_BOUND) {
+        return Err(format!("gain_n = {} for a manoeuvre", r.gain_n));
+    }
+    if r.completion_s.is_finite() && r.completion_s < 0.0 {
+        return Err(format!("completion_s = {} is negative", r.completion_s));
+    }
+    Ok(())
 }
 
 /// Combines shards' records: sorted by index; an index present twice must
