@@ -231,7 +231,8 @@ fn merge_refuses_what_it_cannot_trust(dir: &Path, shards: &[PathBuf]) {
         lines[1] = f(fields).join(",");
         lines.join("\n") + "\n"
     };
-    let cases: Vec<(&str, Box<dyn Fn(Vec<String>) -> Vec<String>>, &str)> = vec![
+    type Edit = Box<dyn Fn(Vec<String>) -> Vec<String>>;
+    let cases: Vec<(&str, Edit, &str)> = vec![
         (
             "verdict",
             Box::new(|mut f| {

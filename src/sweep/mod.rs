@@ -719,11 +719,12 @@ pub fn check_record(r: &RunRecord) -> Result<(), String> {
             r.min_clearance_m, r.verdict
         ));
     }
-    let planes_ok = match (r.maneuvered, r.plane.as_str(), r.side.as_str()) {
-        (false, "", "") => true,
-        (true, "horizontal", "left" | "right") | (true, "vertical", "up" | "down") => true,
-        _ => false,
-    };
+    let planes_ok = matches!(
+        (r.maneuvered, r.plane.as_str(), r.side.as_str()),
+        (false, "", "")
+            | (true, "horizontal", "left" | "right")
+            | (true, "vertical", "up" | "down")
+    );
     if !planes_ok {
         return Err(format!(
             "plane `{}` and side `{}` do not fit maneuvered = {}",
