@@ -183,6 +183,13 @@ fn values_that_overflow_in_flight_are_refused_by_field() {
             &[&format!("s{k}.ron"), field],
         );
     }
+    // a step so long that one step overflows (found by the fuzz test)
+    let p = write_scene(&d, "dt.ron", "", UAV, "");
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace("dt_s: 0.1", "dt_s: 1e308");
+    std::fs::write(&p, text).unwrap();
+    expect_refused(&["check", p.to_str().unwrap()], &["dt.ron", "dt_s"]);
     // an obstacle faster than any body may be
     let p = d.join("obs.ron");
     std::fs::write(

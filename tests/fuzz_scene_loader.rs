@@ -2,7 +2,11 @@
 //! (bytes deleted, inserted, duplicated or flipped; numbers replaced by
 //! extremes; brackets piled up) never panic, never hang and stay in bounded
 //! memory: every case ends in a scene or a `SceneError`, and the loader's
-//! limits (file size, bodies, nesting, steps) hold.
+//! limits (file size, bodies, nesting, steps) hold. The whole path too: a
+//! scene that loads (of up to 2 000 bodies) is spawned and stepped, with no
+//! panic, no body refused by the plugin (the loader checks all it checks)
+//! and finite states. And the CLI's arguments: random command lines end
+//! with exit code 0, 1 or 2, never a panic or a hang.
 //!
 //! 10 000 cases in CI; more with `PN_AVOID_FUZZ_CASES=100000 cargo test
 //! --release --test fuzz_scene_loader`.
@@ -145,7 +149,7 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
         ..Config::default()
     });
     let n = originals.len();
-    let stats = std::cell::RefCell::new((0u64, 0u64, Duration::ZERO));
+    let stats = std::cell::RefCell::new((0u64, 0u64, Duration::ZERO, 0u64));
     let kinds = std::cell::RefCell::new(std::collections::BTreeMap::<String, u64>::new());
     let strategy = (0..n, prop::collection::vec(mutation(), 1..4));
     let result = runner.run(&strategy, |(k, muts)| {
@@ -167,6 +171,38 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
                 prop_assert!(bodies <= pn_avoid::scene::MAX_BODIES);
                 prop_assert!(scene.steps <= pn_avoid::scene::MAX_STEPS);
                 prop_assert!(scene.config.dt > 0.0 && scene.config.dt.is_finite());
+                // the whole path: spawn and a few steps (scenes of up to
+                // 2 000 bodies, to keep the test short)
+                if bodies <= 2_000 {
+                    let mut short = match &scene.sweep {
+                        Some(sw) => pn_avoid::sweep::encounter_scene(&scene, sw, 1, 0),
+                        None => scene.clone(),
+                    };
+                    short.steps = short.steps.min(3);
+                    let t = Instant::now();
+                    let run = std::panic::catch_unwind(|| pn_avoid::report::run(&short, |_, _| {}));
+                    let Ok(summary) = run else {
+                        return Err(TestCaseError::fail(format!("run panicked on {muts:?}")));
+                    };
+                    // what the loader accepts, the plugin accepts: no body
+                    // is refused at spawn
+                    prop_assert!(
+                        summary.rejected.is_empty(),
+                        "{:?} on {muts:?}",
+                        summary.rejected
+                    );
+                    for u in &summary.uavs {
+                        prop_assert!(
+                            u.final_position_m.iter().all(|x| x.is_finite())
+                                && u.final_speed_mps.is_finite()
+                                && u.peak_overload_g.is_finite(),
+                            "{} on {muts:?}",
+                            u.name
+                        );
+                    }
+                    prop_assert!(t.elapsed() < Duration::from_secs(30), "{:?}", t.elapsed());
+                    stats.borrow_mut().3 += 1;
+                }
             }
             Ok(Err(e)) => {
                 stats.borrow_mut().1 += 1;
@@ -190,13 +226,17 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
         Ok(())
     });
     let rss = peak_rss_kib();
-    let (ok, errors, slowest) = *stats.borrow();
+    let (ok, errors, slowest, ran) = *stats.borrow();
     let kinds = kinds.borrow();
     println!(
-        "{cases} cases: {ok} loaded, {errors} errors {kinds:?}; slowest {slowest:?}; peak RSS {} MiB",
+        "{cases} cases: {ok} loaded ({ran} spawned and stepped), {errors} errors {kinds:?}; slowest {slowest:?}; peak RSS {} MiB",
         rss / 1024
     );
     result.unwrap();
+    assert!(
+        ran * 10 > u64::from(cases),
+        "only {ran} of {cases} ran the whole path"
+    );
     // bounded memory: the largest scene a file may ask for, plus the test
     assert!(rss < 2 * 1024 * 1024, "peak RSS {rss} KiB");
 }
@@ -215,4 +255,97 @@ fn limits_have_clear_errors() {
     let long = r#"(name: "x", dt_s: 1e-9, duration_s: 1e9)"#;
     let e = pn_avoid::scene::parse_bytes("long.ron", long.as_bytes()).unwrap_err();
     assert!(e.to_string().contains("exceeds the limit"), "{e}");
+}
+
+/// Random command lines from the CLI's own vocabulary (subcommands, flags,
+/// good and bad values): exit code 0, 1 or 2, no panic, bounded time.
+#[test]
+fn random_command_lines_never_panic() {
+    const BIN: &str = env!("CARGO_BIN_EXE_pn-avoid");
+    let out = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("fuzz_cli");
+    let out_s = out.to_str().unwrap().to_string();
+    let words: Vec<String> = [
+        "run",
+        "check",
+        "sweep",
+        "merge",
+        "gains",
+        "--out",
+        "--summary",
+        "-",
+        "--no-plots",
+        "--threads",
+        "--trajectory-every",
+        "--runs",
+        "--seed",
+        "--shard",
+        "--json",
+        "--speed-mps",
+        "--heading-deg",
+        "--flight-path-deg",
+        "--obstacle-m",
+        "--radius-m",
+        "--max-overload-g",
+        "--gravity-mps2",
+        "--tolerance-deg",
+        "--allow-partial",
+        "scenes/head_on.ron",
+        "scenes/moving_obstacle.ron",
+        "scenes/sweep_single.ron",
+        "/dev/null",
+        "/nonexistent",
+        "0",
+        "1",
+        "2",
+        "-1",
+        "3/4",
+        "4/3",
+        "x",
+        "1e308",
+        "NaN",
+        "99999999999",
+        "1000,0,0",
+        "1,2",
+        "",
+        "\u{0}",
+        "--",
+        "--help",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out_s])
+    .collect();
+    let mut runner = TestRunner::new(Config {
+        cases: 150,
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let n = words.len();
+    runner
+        .run(&prop::collection::vec(0..n, 0..7), |picks| {
+            let args: Vec<&str> = picks
+                .iter()
+                .map(|&i| words[i].as_str())
+                .filter(|w| !w.contains('\0'))
+                .collect();
+            let t = Instant::now();
+            let o = std::process::Command::new(BIN)
+                .args(&args)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&o.stderr);
+            prop_assert!(!err.contains("panicked"), "{args:?}: {err}");
+            prop_assert!(
+                matches!(o.status.code(), Some(0..=2)),
+                "{args:?}: {:?} {err}",
+                o.status
+            );
+            prop_assert!(
+                t.elapsed() < Duration::from_secs(60),
+                "{args:?}: {:?}",
+                t.elapsed()
+            );
+            Ok(())
+        })
+        .unwrap();
 }

@@ -21,7 +21,7 @@ use glam::DVec3;
 use serde::Deserialize;
 use thiserror::Error;
 
-use crate::sim::limits::{MAX_COORDINATE, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
+use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::sim::scenarios::{
     Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
 };
@@ -482,7 +482,7 @@ fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             ))
         }
     };
-    let dt = positive("scene", "dt_s", f.dt_s)?;
+    let dt = bounded("scene", "dt_s", f.dt_s, MAX_DT)?;
     let duration = positive("scene", "duration_s", f.duration_s)?;
     let steps = (duration / dt).ceil();
     if steps > MAX_STEPS as f64 {

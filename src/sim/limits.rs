@@ -21,3 +21,7 @@ pub const MAX_GRAVITY: f64 = 250.0;
 /// with [`MAX_SPEED`] over the longest run (10⁸ steps) positions stay
 /// finite with metre resolution left.
 pub const MAX_COORDINATE: f64 = 1e9;
+
+/// The longest time step, s: a step moves a body by up to
+/// [`MAX_SPEED`] × this, and the guidance samples the geometry once a step.
+pub const MAX_DT: f64 = 10.0;

@@ -244,7 +244,12 @@ fn check(what: &'static str, value: f64, ok: bool, expected: &'static str) -> Re
 impl SimConfig {
     /// Checks every field.
     pub fn validate(&self) -> Result<(), SimError> {
-        check("dt", self.dt, self.dt > 0.0, "> 0 s")?;
+        check(
+            "dt",
+            self.dt,
+            self.dt > 0.0 && self.dt <= limits::MAX_DT,
+            "in (0, 10] s",
+        )?;
         check(
             "gravity",
             self.gravity,
