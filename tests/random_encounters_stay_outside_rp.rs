@@ -14,7 +14,7 @@ use pn_avoid::guidance::{
 };
 use proptest::prelude::*;
 use proptest::strategy::ValueTree;
-use proptest::test_runner::{Config, TestRunner};
+use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::f64::consts::PI;
 
 const DT: f64 = 0.01;
@@ -142,7 +142,11 @@ proptest! {
 
     #[test]
     fn pn_with_gain_inside_bounds_never_enters_rp(e in encounter()) {
-        let Some(o) = run(&e) else { return Ok(()); };
+        // inside these ranges every encounter has an admissible gain
+        // (N_min < N_max): none is discarded
+        let Some(o) = run(&e) else {
+            return Err(TestCaseError::fail(format!("no admissible gain: {e:?}")));
+        };
         prop_assert!(
             o.penetration <= tolerance(e.rp),
             "penetrates R_p = {} by {} m (plane {:?}, moving {}, N = {})",
@@ -173,6 +177,10 @@ fn generator_covers_both_planes_and_both_obstacle_kinds() {
         }
     }
     println!("plane/moving counts: {counts:?}, no admissible gain: {skipped}");
+    assert_eq!(
+        skipped, 0,
+        "encounters without an admissible gain, discarded"
+    );
     println!(
         "worst penetration {worst:.3e} m (negative: clearance), median clearance/R_p {:.3e}",
         {
