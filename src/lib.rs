@@ -4,6 +4,7 @@
 #![deny(unsafe_code)]
 
 pub mod guidance;
+pub mod plan;
 pub mod report;
 pub mod scene;
 pub mod sim;

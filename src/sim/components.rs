@@ -6,30 +6,7 @@ use glam::DVec3;
 
 use crate::guidance::{GuidanceError, ManeuverStatus, Side, UavRates};
 
-/// How a UAV picks its navigation gain N when a manoeuvre starts.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum GainPolicy {
-    /// Always this N (must be > 2).
-    Fixed(f64),
-    /// `N = N_min + fraction (N_max − N_min)` from the gain bounds of the
-    /// encounter at the start of the manoeuvre ([`crate::guidance::gain_bounds`]:
-    /// N_min from the completion time, N_max from the maximum overload);
-    /// `fraction` in [0, 1] stays inside the bounds, a fraction below 0 or
-    /// above 1 deliberately leaves them (sweeps outside the envelope), but N
-    /// never goes below the law's N > 2. When the bounds are infeasible
-    /// (N_max <= N_min) N_min is used and the command may saturate; when
-    /// N_max is unbounded, `N_min + fraction · 10 N_min`.
-    FromBounds {
-        /// Where in [N_min, N_max] to sit.
-        fraction: f64,
-    },
-}
-
-impl Default for GainPolicy {
-    fn default() -> Self {
-        GainPolicy::FromBounds { fraction: 0.5 }
-    }
-}
+pub use crate::plan::GainPolicy;
 
 /// A UAV's fixed properties.
 #[derive(Component, Debug, Clone, PartialEq)]

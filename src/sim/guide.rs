@@ -74,14 +74,15 @@ use super::components::{
 };
 use super::convert::to_na;
 use super::simd::{DUE_BLOCK, due_mask, prefetch};
-use super::{EndReason, GainPolicy, Physics, SimConfig, SimEventKind};
+use super::{EndReason, Physics, SimConfig, SimEventKind};
 use crate::guidance::cone::predicted_or_window;
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
     OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
-    collision_cone_check, cone::collision_predicted, gain_bounds, maneuver_step,
-    plane_decomposition, resume_command,
+    collision_cone_check, cone::collision_predicted, maneuver_step, plane_decomposition,
+    resume_command,
 };
+use crate::plan::{gain_for, pair_mirror, reciprocal_side};
 
 /// Keeps each UAV's [`Neighbors`] candidates: every
 /// [`SimConfig::sense_every`] steps (and whenever bodies were inserted) the
@@ -1025,7 +1026,14 @@ fn guide_core(
         let other = neighbors[index].entity;
         let av = avoidance_vector(&geom, side);
         let (gain, bounds) = match &av {
-            Ok(av) => gain_for(uav.gain, &state, &geom, av, &limit, cfg),
+            Ok(av) => gain_for(
+                uav.gain,
+                &state,
+                &geom,
+                av,
+                &limit,
+                cfg.convergence_tolerance,
+            ),
             Err(_) => (GAIN_LOWER_BOUND + 1.0, None),
         };
         let replaced = g.threat.filter(|_| g.mode == Mode::Avoiding);
@@ -1220,84 +1228,10 @@ fn end_maneuver(g: &mut Guidance, reason: EndReason) {
     g.gain = None;
 }
 
-/// The gain of a new manoeuvre under `policy` (see [`GainPolicy`]) and the
-/// encounter's bounds (N_min, N_max) when they can be computed. Without
-/// bounds (for example η0 already below the completion threshold), N = 3
-/// under `FromBounds`.
-fn gain_for(
-    policy: GainPolicy,
-    state: &UavState,
-    geom: &PlaneDecomposition,
-    av: &crate::guidance::AvoidanceVector,
-    limit: &OverloadLimit,
-    cfg: &SimConfig,
-) -> (f64, Option<(f64, Option<f64>)>) {
-    let bounds = gain_bounds(state, geom, av, limit, cfg.convergence_tolerance.sin())
-        .ok()
-        .map(|b| (b.n_min.n_min, b.n_max));
-    let gain = match (policy, bounds) {
-        (GainPolicy::Fixed(n), _) => n,
-        (GainPolicy::FromBounds { fraction }, Some((n_min, n_max))) => {
-            // strictly above the law's lower bound
-            let floor = GAIN_LOWER_BOUND * (1.0 + 1e-6);
-            let lo = (n_min * (1.0 + 1e-6)).max(floor);
-            let hi = n_max.unwrap_or(lo * 11.0);
-            let n = if hi > lo {
-                lo + fraction * (hi - lo)
-            } else {
-                lo
-            };
-            n.max(floor)
-        }
-        (GainPolicy::FromBounds { .. }, None) => GAIN_LOWER_BOUND + 1.0,
-    };
-    (gain, bounds)
-}
-
-/// The tangent against another UAV: the smallest change, as both UAVs of
-/// the pair see the same geometry turned by 180° (v_rel and the LOS change
-/// sign), so both find the same horizontal side, or mirrored vertical sides
-/// (A's up is B's down) — and both rotate their common relative velocity
-/// the same way instead of cancelling each other. The one tie this cannot
-/// settle, up against down, goes by entity order: the lower entity climbs.
-/// The multi-threat search of [`choose_side`] is not used here: it depends
-/// on what else each UAV sees, and a pair that chooses differently cancels
-/// (found by the 1 000-UAV test: two crossing UAVs turning right and left
-/// into each other).
-fn reciprocal_side(check: &ConeCheck, me: Entity, other: Entity) -> Side {
-    let Some(best) = check.smallest_change() else {
-        return Side::Right;
-    };
-    if best.side.plane() == Plane::Vertical
-        && let (Some(up), Some(down)) = (check.option(Side::Up), check.option(Side::Down))
-        && (up.change.abs() - down.change.abs()).abs() <= crate::guidance::cone::TIE_TOLERANCE
-    {
-        return if me.to_bits() < other.to_bits() {
-            Side::Up
-        } else {
-            Side::Down
-        };
-    }
-    best.side
-}
-
 /// The side of the manoeuvre under way against `other`, if any.
 fn current_side(g: &Guidance, other: Entity) -> Option<Side> {
     g.side
         .filter(|_| g.mode == Mode::Avoiding && g.threat == Some(other))
-}
-
-/// The side the other UAV of a pair takes for `side` so that both turn
-/// their common relative velocity the same way: the same horizontal side
-/// (each rotating its own relative velocity clockwise rotates the pair's
-/// both ways the same), the opposite vertical side (one climbs, one
-/// descends).
-fn pair_mirror(side: Side) -> Side {
-    match side {
-        Side::Up => Side::Down,
-        Side::Down => Side::Up,
-        s => s,
-    }
 }
 
 /// The tangent against another UAV, agreed by the pair: for the lower
@@ -1352,10 +1286,10 @@ fn pair_side(
     };
     canonical
         .ok()
-        .map(|c| reciprocal_side(&c, lo, hi))
+        .map(|c| reciprocal_side(&c, lo.to_bits(), hi.to_bits()))
         .map(|s| if lower { s } else { pair_mirror(s) })
         .and_then(usable)
-        .unwrap_or_else(|| reciprocal_side(own, me, other.entity))
+        .unwrap_or_else(|| reciprocal_side(own, me.to_bits(), other.entity.to_bits()))
 }
 
 /// The relative velocity after turning onto `side`'s tangent, m/s.
