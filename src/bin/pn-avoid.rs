@@ -8,6 +8,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+#[path = "cli/checks.rs"]
+mod checks;
+use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint};
+
 #[derive(Parser)]
 #[command(
     name = "pn-avoid",
@@ -436,57 +440,6 @@ fn plot(
     Ok(())
 }
 
-/// The canonical form of `p`, also for a file that does not exist yet (its
-/// directory's canonical form joined with its name); `None` when neither
-/// can be resolved.
-fn canonical(p: &std::path::Path) -> Option<PathBuf> {
-    if let Ok(c) = std::fs::canonicalize(p) {
-        return Some(c);
-    }
-    let name = p.file_name()?;
-    let dir = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => std::path::Path::new("."),
-    };
-    std::fs::canonicalize(dir).ok().map(|d| d.join(name))
-}
-
-/// Refuses an output path that names an input or another output (after
-/// resolving links and `..`): the message and exit code 2.
-fn distinct_outputs(inputs: &[&std::path::Path], outputs: &[PathBuf]) -> Result<(), ExitCode> {
-    let inputs: Vec<(PathBuf, &std::path::Path)> = inputs
-        .iter()
-        .filter_map(|p| canonical(p).map(|c| (c, *p)))
-        .collect();
-    let mut seen: Vec<PathBuf> = Vec::new();
-    for o in outputs {
-        let Some(c) = canonical(o) else { continue };
-        if let Some((_, i)) = inputs.iter().find(|(ci, _)| *ci == c) {
-            eprintln!(
-                "error: output {} is the input {}: refusing to overwrite it",
-                o.display(),
-                i.display()
-            );
-            return Err(ExitCode::from(2));
-        }
-        if seen.contains(&c) {
-            eprintln!("error: output {} is named twice", o.display());
-            return Err(ExitCode::from(2));
-        }
-        seen.push(c);
-    }
-    Ok(())
-}
-
-/// Creates (truncates) an output file before the run, so that an
-/// unwritable one is found before minutes of simulation, not after.
-fn create_output(p: &std::path::Path) -> Result<std::fs::File, ExitCode> {
-    std::fs::File::create(p).map_err(|e| {
-        eprintln!("error: cannot write {}: {e}", p.display());
-        ExitCode::from(2)
-    })
-}
-
 /// `pn-avoid run`. Every output path is checked before the simulation:
 /// none may be the scene file (nor another output), and each is created
 /// then. Exit codes: 2 for bad input, an output that cannot be written or
@@ -680,26 +633,6 @@ struct SweepMeta {
     /// shards, with `--allow-partial`); 0 for a complete one.
     #[serde(default)]
     runs_missing: u64,
-}
-
-/// The scene file's fingerprint for [`SweepMeta`]: FNV-1a over its bytes
-/// (read bounded, as the loader reads them).
-fn fingerprint(path: &std::path::Path) -> Result<String, ExitCode> {
-    use std::io::Read;
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)
-        .and_then(|f| {
-            f.take(pn_avoid::scene::MAX_FILE_BYTES + 1)
-                .read_to_end(&mut bytes)
-        })
-        .map_err(|e| {
-            eprintln!("error: {}: {e}", path.display());
-            ExitCode::from(2)
-        })?;
-    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    });
-    Ok(format!("{h:016x}"))
 }
 
 fn parse_shard(s: &str) -> Option<(u64, u64)> {
@@ -934,21 +867,6 @@ fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool, allow_partial: bool
         runs_missing: missing,
     };
     write_sweep(&out, &meta, &records, no_plots)
-}
-
-/// The most worker threads `--threads` accepts: more than this many
-/// threads only waits on each other (and a count in the hundreds of
-/// thousands made thread creation panic or the process abort).
-const MAX_THREADS: usize = 1024;
-
-/// `--threads N` is in 1..=[`MAX_THREADS`], or the message and exit code 2.
-fn check_threads(n: usize) -> Result<(), ExitCode> {
-    if (1..=MAX_THREADS).contains(&n) {
-        Ok(())
-    } else {
-        eprintln!("error: --threads must be in 1..={MAX_THREADS}, got {n}");
-        Err(ExitCode::from(2))
-    }
 }
 
 /// Loads a scene, or prints why not and gives exit code 2.
