@@ -479,16 +479,19 @@ fn verify_step(
 /// verifier sweeps their first interval like every other. Without it a
 /// body passing through another within its first step was a clear miss.
 /// The bodies already there are at the place of the last sample, so they
-/// only get a zero-length interval.
+/// only get a zero-length interval. Bodies were created when the physics'
+/// insertion count moved (one comparison a step, no scan of the bodies).
 #[allow(clippy::type_complexity)]
 fn verify_spawned(
     clock: Res<SimClock>,
+    physics: Res<Physics>,
     mut verification: ResMut<Verification>,
-    added: Query<(), Added<PhysicsHandle>>,
     q: Query<(Entity, &Motion, Option<&Uav>, Option<&Obstacle>), With<PhysicsHandle>>,
+    mut seen: Local<u64>,
     mut buffer: Local<Vec<crate::verify::BodySample>>,
 ) {
-    if !verification.enabled || added.is_empty() {
+    let created = std::mem::replace(&mut *seen, physics.generation) != physics.generation;
+    if !verification.enabled || !created {
         return;
     }
     verifier_samples(&q, &mut buffer);
