@@ -1,19 +1,29 @@
 //! The rules pn-avoid adds to the paper for many UAVs, as pure functions
 //! over plain types (no ECS, no rapier): they depend on
-//! [`crate::guidance`] only and are unit-tested without a `World`.
+//! [`crate::guidance`] only and are unit-tested without a `World`. The
+//! plugin (`sim::guide`) evaluates the threats and calls these.
 //!
 //! Entry points:
+//! - [`Body`] (a sensed body; [`PlainBody`] as data), [`Own`] (the UAV that
+//!   plans, with its [`Maneuver`] under way), [`PlanConfig`], [`Threat`];
+//! - [`plan_maneuver`]: the tangent, of any threat, a new manoeuvre
+//!   steers to; [`plan_holds`]: whether the manoeuvre under way stands;
+//!   [`choose_side`]: the single-threat rule's side;
+//! - [`pair_side`], [`cancelling_pair_fix`], [`reciprocal_side`] and
+//!   [`pair_mirror`]: how two UAVs avoiding each other agree on their
+//!   sides;
 //! - [`gain_for`] with [`GainPolicy`]: the navigation gain a new
-//!   manoeuvre flies, from the encounter's bounds;
-//! - [`reciprocal_side`] and [`pair_mirror`]: how two UAVs avoiding each
-//!   other agree on their sides.
-//!
-//! The threat evaluation, plan search and holding rule still live in
-//! `sim::guide` (they read the plugin's neighbour records); moving them
-//! here over a plain body type is the next step of the dense-traffic work.
+//!   manoeuvre flies, from the encounter's bounds.
 
+mod body;
 mod gain;
 mod pair;
+mod search;
 
+pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, Threat};
 pub use gain::{GainPolicy, gain_for};
-pub use pair::{pair_mirror, reciprocal_side};
+pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
+pub use search::{
+    PLAN_HYSTERESIS, choose_side, conflict_time, plan_holds, plan_maneuver, target_velocity,
+    turned_rel_velocity,
+};

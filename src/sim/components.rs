@@ -235,6 +235,31 @@ pub struct Neighbor {
     pub intent: Option<Intent>,
 }
 
+/// The planner's view of a neighbour record: ids are entity bits.
+impl crate::plan::Body for Neighbor {
+    fn id(&self) -> u64 {
+        self.entity.to_bits()
+    }
+    fn position(&self) -> nalgebra::Vector3<f64> {
+        super::convert::to_na(self.position)
+    }
+    fn velocity(&self) -> nalgebra::Vector3<f64> {
+        super::convert::to_na(self.velocity)
+    }
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+    fn is_uav(&self) -> bool {
+        self.is_uav
+    }
+    fn intent(&self) -> Option<crate::plan::Maneuver> {
+        self.intent.map(|i| crate::plan::Maneuver {
+            threat: i.threat.to_bits(),
+            side: i.side,
+        })
+    }
+}
+
 /// A UAV's manoeuvre as others sense it: against which body, on which side.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Intent {

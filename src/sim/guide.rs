@@ -1,4 +1,7 @@
-//! Sensing and guidance for every UAV, every step.
+//! Sensing and guidance for every UAV, every step: the ECS glue. The
+//! rules that decide beyond the paper's law are pure functions in
+//! [`crate::plan`]; this module evaluates the threats (with the schedule)
+//! and applies the decision.
 //!
 //! # Threat selection
 //!
@@ -18,13 +21,13 @@
 //!   (the relative velocity turned onto the tangent, plus the threat's
 //!   velocity). While the UAV still turns toward it, the manoeuvre stands as
 //!   long as that target is clear of every other predicted threat (at
-//!   `PLAN_HYSTERESIS` × R_p); once the velocity is on or outside the
+//!   [`crate::plan::PLAN_HYSTERESIS`] × R_p); once the velocity is on or outside the
 //!   tangent, any other predicted threat is a conflict. On a conflict, or
 //!   when no manoeuvre is under way, the new plan is the first tangent —
 //!   the most imminent threat's first, then every other threat's, each in
 //!   order of needed change — whose target is clear of every sensed body
 //!   at R_p; when none is, the one whose first conflict comes latest
-//!   (`plan_maneuver`). Found by the sphere scene: under the single-threat
+//!   ([`crate::plan::plan_maneuver`]). Found by the sphere scene: under the single-threat
 //!   rules alone a UAV among hundreds of threats switched to whichever was
 //!   most imminent every step or two and never turned far enough for any
 //!   (`scenes/sphere_1000.ron`: 2 608 collisions, 1 with the plan search).
@@ -38,7 +41,7 @@
 //!   passed (found by the 1 000-UAV test). Against an obstacle the side is
 //!   the first tangent, in order of needed change, whose resulting velocity
 //!   is clear of every other sensed body (else the side already turned to).
-//! * **UAV pairs agree on their sides** (`pair_side`): both must turn their
+//! * **UAV pairs agree on their sides** ([`crate::plan::pair_side`]): both must turn their
 //!   common relative velocity the same way — the same horizontal side,
 //!   opposite vertical sides. Each UAV announces its manoeuvre
 //!   ([`super::Neighbor::intent`], like TCAS coordinating its resolution
@@ -65,9 +68,7 @@ use bevy_ecs::change_detection::{ContiguousMut, DetectChanges, Tick};
 use bevy_ecs::prelude::*;
 use bevy_tasks::ParallelSliceMut;
 use glam::DVec3;
-use nalgebra::Vector3;
 use rapier3d_f64::parry::partitioning::BvhNode;
-use rapier3d_f64::prelude::*;
 
 use super::components::{
     DUE_NEVER, DUE_REBASE, Flight, Guidance, Mode, Motion, Neighbor, Neighbors, PhysicsHandle, Uav,
@@ -78,11 +79,13 @@ use super::{EndReason, Physics, SimConfig, SimEventKind};
 use crate::guidance::cone::predicted_or_window;
 use crate::guidance::{
     ConeCheck, GAIN_LOWER_BOUND, GuidanceError, ManeuverConfig, ManeuverStatus, ObstacleState,
-    OverloadLimit, Plane, PlaneDecomposition, Side, UavState, avoidance_vector,
-    collision_cone_check, cone::collision_predicted, maneuver_step, plane_decomposition,
-    resume_command,
+    OverloadLimit, PlaneDecomposition, Side, UavState, avoidance_vector, collision_cone_check,
+    cone::collision_predicted, maneuver_step, plane_decomposition, resume_command,
 };
-use crate::plan::{gain_for, pair_mirror, reciprocal_side};
+use crate::plan::{
+    Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, gain_for, pair_side,
+    plan_holds, plan_maneuver,
+};
 
 /// Keeps each UAV's [`Neighbors`] candidates: every
 /// [`SimConfig::sense_every`] steps (and whenever bodies were inserted) the
@@ -739,16 +742,6 @@ fn obstacle_of(n: &Neighbor) -> ObstacleState {
     ObstacleState::moving(to_na(n.position), to_na(n.velocity))
 }
 
-/// One evaluated threat.
-struct Threat {
-    index: usize,
-    /// The R_p its check used, m.
-    rp: f64,
-    t_ca: f64,
-    geom: PlaneDecomposition,
-    check: ConeCheck,
-}
-
 /// The guidance of one UAV for one step (see the module documentation):
 /// threat selection, the manoeuvre's PN command, or the turn back to the
 /// goal. Writes the command and the state into `g`; never panics on bad
@@ -925,22 +918,28 @@ fn guide_core(
     // Start, keep or replace the manoeuvre: (neighbour, geometry, check, side).
     let avoiding = g.mode == Mode::Avoiding;
     let mt = cfg.multi_threat;
+    let own = Own {
+        id: me.to_bits(),
+        state,
+        velocity: to_na(motion.velocity),
+        radius: uav.radius,
+        maneuver: match (avoiding, g.threat, g.side) {
+            (true, Some(t), Some(side)) => Some(Maneuver {
+                threat: t.to_bits(),
+                side,
+            }),
+            _ => None,
+        },
+    };
+    let plan_cfg = PlanConfig {
+        margin: cfg.margin,
+        horizon: cfg.horizon,
+    };
     let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
-    // A pair avoiding each other on sides that cancel (one chose before it
-    // saw the other's intent): the higher entity takes the mirror of the
-    // lower's side. Without this the two circled each other for minutes
-    // (found by the sphere scene).
-    if avoiding && let Some((ci, geom, check)) = current.as_ref() {
-        let n = &neighbors[*ci];
-        if n.is_uav
-            && let Some(i) = n.intent.filter(|i| i.threat == me)
-            && me.to_bits() > n.entity.to_bits()
-        {
-            let want = pair_mirror(i.side);
-            if g.side != Some(want) && check.option(want).is_some() {
-                decision = Some((*ci, *geom, *check, want));
-            }
-        }
+    if let Some((ci, geom, check)) = current.as_ref()
+        && let Some(want) = cancelling_pair_fix(&own, &neighbors[*ci], check)
+    {
+        decision = Some((*ci, *geom, *check, want));
     }
     if decision.is_none()
         && let Some(bi) = best
@@ -952,33 +951,11 @@ fn guide_core(
         let chosen = if mt
             && avoiding
             && !current_handled
-            && plan_holds(
-                &state,
-                current.as_ref(),
-                g,
-                neighbors,
-                &threats,
-                uav.radius,
-                inflate,
-                cfg.horizon,
-            ) {
+            && plan_holds(&own, current.as_ref(), neighbors, &threats, &plan_cfg)
+        {
             None
         } else if let Some((k, side)) = mt
-            .then(|| {
-                plan_maneuver(
-                    &state,
-                    &threats,
-                    bi,
-                    neighbors,
-                    all.get(),
-                    me,
-                    motion,
-                    g,
-                    uav.radius,
-                    inflate,
-                    cfg.horizon,
-                )
-            })
+            .then(|| plan_maneuver(&own, &threats, bi, neighbors, all.get(), &plan_cfg))
             .flatten()
         {
             (!same_plan(k, side)).then_some((k, side))
@@ -992,27 +969,10 @@ fn guide_core(
                 !avoiding || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
             start.then(|| {
                 let side = if neighbors[b.index].is_uav {
-                    pair_side(
-                        me,
-                        motion,
-                        &neighbors[b.index],
-                        current_side(g, other),
-                        b.rp,
-                        cfg.horizon,
-                        &b.check,
-                    )
+                    pair_side(&own, &neighbors[b.index], b.rp, cfg.horizon, &b.check)
                 } else {
                     let prefer = g.side.filter(|_| avoiding);
-                    choose_side(
-                        &state,
-                        b,
-                        &neighbors[b.index],
-                        all.get(),
-                        uav.radius,
-                        inflate,
-                        cfg.horizon,
-                        prefer,
-                    )
+                    choose_side(&own, b, &neighbors[b.index], all.get(), &plan_cfg, prefer)
                 };
                 (bi, side)
             })
@@ -1228,307 +1188,12 @@ fn end_maneuver(g: &mut Guidance, reason: EndReason) {
     g.gain = None;
 }
 
-/// The side of the manoeuvre under way against `other`, if any.
-fn current_side(g: &Guidance, other: Entity) -> Option<Side> {
-    g.side
-        .filter(|_| g.mode == Mode::Avoiding && g.threat == Some(other))
-}
-
-/// The tangent against another UAV, agreed by the pair: for the lower
-/// entity already avoiding it, its `current` side (the higher follows it;
-/// re-picking here swapped the pair's sides back and forth); else the
-/// mirror ([`pair_mirror`]) of the side the other announced against this
-/// UAV ([`Neighbor::intent`]) if it did; else the lower entity's
-/// [`reciprocal_side`] computed by both from the same inputs (the sensing
-/// table's positions and velocities), mirrored for the higher entity. Each
-/// UAV's own cone check alone did not make them agree: in a near tie, or
-/// when one starts a step after the other, both climbed (found by the
-/// sphere scene). `own` (this UAV's check) decides when the agreed side is
-/// not one of its options.
-fn pair_side(
-    me: Entity,
-    motion: &Motion,
-    other: &Neighbor,
-    current: Option<Side>,
-    rp: f64,
-    horizon: f64,
-    own: &ConeCheck,
-) -> Side {
-    let usable = |s: Side| own.option(s).is_some().then_some(s);
-    let lower = me.to_bits() < other.entity.to_bits();
-    // the lower entity's side stands (the higher follows it)
-    if lower && let Some(s) = current.and_then(usable) {
-        return s;
-    }
-    if let Some(i) = other.intent.filter(|i| i.threat == me)
-        && let Some(s) = usable(pair_mirror(i.side))
-    {
-        return s;
-    }
-    let (a, b) = if lower {
-        (
-            (motion.position, motion.velocity),
-            (other.position, other.velocity),
-        )
-    } else {
-        (
-            (other.position, other.velocity),
-            (motion.position, motion.velocity),
-        )
-    };
-    let canonical = UavState::from_velocity(to_na(a.0), to_na(a.1))
-        .and_then(|s| plane_decomposition(&s, &ObstacleState::moving(to_na(b.0), to_na(b.1)), rp))
-        .and_then(|g| collision_cone_check(&g, horizon));
-    let (lo, hi) = if lower {
-        (me, other.entity)
-    } else {
-        (other.entity, me)
-    };
-    canonical
-        .ok()
-        .map(|c| reciprocal_side(&c, lo.to_bits(), hi.to_bits()))
-        .map(|s| if lower { s } else { pair_mirror(s) })
-        .and_then(usable)
-        .unwrap_or_else(|| reciprocal_side(own, me.to_bits(), other.entity.to_bits()))
-}
-
-/// The relative velocity after turning onto `side`'s tangent, m/s.
-fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vector3<f64> {
-    match side.plane() {
-        Plane::Horizontal => {
-            let h = geom.rel_horizontal_speed;
-            Vector3::new(h * theta.cos(), h * theta.sin(), geom.rel_velocity.z)
-        }
-        Plane::Vertical => {
-            let (sh, ch) = geom.rel_heading.sin_cos();
-            let v = geom.rel_speed;
-            Vector3::new(v * theta.cos() * ch, v * theta.cos() * sh, v * theta.sin())
-        }
-    }
-}
-
-/// The UAV velocity a manoeuvre on `side`'s tangent of `threat` aims at
-/// (the relative velocity turned onto the tangent, plus the threat's
-/// velocity), m/s; `None` when that tangent does not exist.
-fn target_velocity(
-    geom: &PlaneDecomposition,
-    check: &ConeCheck,
-    side: Side,
-    threat: &Neighbor,
-) -> Option<Vector3<f64>> {
-    check
-        .option(side)
-        .map(|o| turned_rel_velocity(geom, side, o.target) + to_na(threat.velocity))
-}
-
-/// The time to closest approach (s) when flying `velocity` puts the UAV on
-/// collision course (cone and horizon) with `body`, else `None`.
-fn conflict_time(
-    state: &UavState,
-    velocity: &Vector3<f64>,
-    body: &Neighbor,
-    uav_radius: f64,
-    inflate: f64,
-    horizon: f64,
-) -> Option<f64> {
-    let los = to_na(body.position) - state.position;
-    let rel = velocity - to_na(body.velocity);
-    collision_predicted(&los, &rel, (body.radius + uav_radius) * inflate, horizon)
-        .then(|| los.dot(&rel) / rel.norm_squared())
-}
-
-/// The manoeuvre under way, still turning toward its tangent, stands: its
-/// target velocity ([`target_velocity`]) is clear of every predicted threat
-/// but its own. (Once the velocity is on or outside the tangent, the
-/// manoeuvre holds it, and every other predicted threat is a conflict.)
-#[allow(clippy::too_many_arguments)]
-fn plan_holds(
-    state: &UavState,
-    current: Option<&(usize, PlaneDecomposition, ConeCheck)>,
-    g: &Guidance,
-    neighbors: &[Neighbor],
-    threats: &[Threat],
-    uav_radius: f64,
-    inflate: f64,
-    horizon: f64,
-) -> bool {
-    let (Some((ci, geom, check)), Some(side)) = (current, g.side) else {
-        return false;
-    };
-    let Some(v) = target_velocity(geom, check, side, &neighbors[*ci]) else {
-        return false;
-    };
-    threats.iter().all(|t| {
-        t.index == *ci
-            || conflict_time(
-                state,
-                &v,
-                &neighbors[t.index],
-                uav_radius,
-                inflate * PLAN_HYSTERESIS,
-                horizon,
-            )
-            .is_none()
-    })
-}
-
-/// The plan under way stands while its target velocity misses every other
-/// predicted threat by this fraction of R_p ([`plan_holds`]); a new plan
-/// must miss every body by R_p itself ([`plan_maneuver`]). Without the gap,
-/// two plans each at the edge of the other's threat replaced each other
-/// every step (found by the sphere scene). Measured with 1.0 instead (no
-/// gap), before the engaged-pair rule of [`plan_maneuver`]: 6 collisions
-/// instead of 1 in `scenes/sphere_1000.ron`, UAVs still flying at 400 s.
-/// With the final rules the gap is about neutral: 1.0 gives 5 collisions
-/// instead of 7 there, and 1 instead of 0 in the 1 000-UAV crossing flows.
-const PLAN_HYSTERESIS: f64 = 0.8;
-
-/// The plan for a new manoeuvre: the first tangent, of any predicted
-/// threat, whose target velocity is clear of every sensed body (`all`) but
-/// its own threat — the most imminent threat's tangents first, then the
-/// others', each in order of needed change (ties: the more imminent threat,
-/// then [`Side::PRIORITY`]); against another UAV that is the most imminent
-/// threat, or that avoids this UAV or is avoided by it, only the side the
-/// pair agrees on ([`pair_side`]: a pair choosing differently cancels). When no tangent is clear, the one whose
-/// first conflict (its time to closest approach) comes latest: falling
-/// back to the single-threat rules there instead left 2 008 collisions in
-/// `scenes/sphere_1000.ron`, against 1 with this rule. `None` only when no
-/// threat has a tangent.
-#[allow(clippy::too_many_arguments)]
-fn plan_maneuver(
-    state: &UavState,
-    threats: &[Threat],
-    primary: usize,
-    neighbors: &[Neighbor],
-    all: &[Neighbor],
-    me: Entity,
-    motion: &Motion,
-    g: &Guidance,
-    uav_radius: f64,
-    inflate: f64,
-    horizon: f64,
-) -> Option<(usize, Side)> {
-    let by_change = |a: &(usize, f64, crate::guidance::TangentOption),
-                     b: &(usize, f64, crate::guidance::TangentOption)| {
-        let (x, y) = (a.2.change.abs(), b.2.change.abs());
-        if (x - y).abs() <= crate::guidance::cone::TIE_TOLERANCE {
-            a.1.total_cmp(&b.1)
-        } else {
-            x.total_cmp(&y)
-        }
-    };
-    // (threat, its closest approach, option): against another UAV only
-    // the reciprocal side, which the pair agrees on
-    let options_of = |k: usize| {
-        let t = &threats[k];
-        let body = &neighbors[t.index];
-        // (a pair already engaged: the other avoids this UAV, or this UAV
-        // it; free sides there let the lower UAV flip while the higher
-        // followed, and the two stayed cancelling)
-        let engaged = body.intent.is_some_and(|i| i.threat == me)
-            || (g.mode == Mode::Avoiding && g.threat == Some(body.entity));
-        let only = (body.is_uav && (k == primary || engaged)).then(|| {
-            pair_side(
-                me,
-                motion,
-                body,
-                current_side(g, body.entity),
-                t.rp,
-                horizon,
-                &t.check,
-            )
-        });
-        t.check
-            .options
-            .iter()
-            .flatten()
-            .filter(move |o| only.is_none_or(|s| o.side == s))
-            .map(move |o| (k, t.t_ca, *o))
-    };
-    // stable sorts keep the priority order among equal changes
-    let mut first: Vec<_> = options_of(primary).collect();
-    first.sort_by(by_change);
-    let mut rest: Vec<_> = (0..threats.len())
-        .filter(|&k| k != primary)
-        .flat_map(options_of)
-        .collect();
-    rest.sort_by(by_change);
-    // the first clear candidate, else the one whose first conflict (its
-    // closest approach) comes latest
-    let mut latest: Option<(f64, usize, Side)> = None;
-    for (k, _, o) in first.into_iter().chain(rest) {
-        let t = &threats[k];
-        let body = &neighbors[t.index];
-        let Some(v) = target_velocity(&t.geom, &t.check, o.side, body) else {
-            continue;
-        };
-        let first_conflict = all
-            .iter()
-            .filter(|n| n.entity != body.entity)
-            .filter_map(|n| conflict_time(state, &v, n, uav_radius, inflate, horizon))
-            .fold(f64::INFINITY, f64::min);
-        if first_conflict == f64::INFINITY {
-            return Some((k, o.side));
-        }
-        if latest.is_none_or(|l| first_conflict > l.0) {
-            latest = Some((first_conflict, k, o.side));
-        }
-    }
-    latest.map(|(_, k, side)| (k, side))
-}
-
-/// The tangent for a new manoeuvre against `threat`: options in order of
-/// needed change (ties by priority); the first whose resulting UAV velocity
-/// is outside the cone of every other predicted threat, else the first.
-#[allow(clippy::too_many_arguments)]
-fn choose_side(
-    state: &UavState,
-    threat: &Threat,
-    threat_body: &Neighbor,
-    neighbors: &[Neighbor],
-    uav_radius: f64,
-    inflate: f64,
-    horizon: f64,
-    prefer: Option<Side>,
-) -> Side {
-    let mut options: Vec<_> = threat.check.options.iter().flatten().copied().collect();
-    // stable sort keeps the priority order among equal changes
-    options.sort_by(|a, b| {
-        let (x, y) = (a.change.abs(), b.change.abs());
-        if (x - y).abs() <= crate::guidance::cone::TIE_TOLERANCE {
-            std::cmp::Ordering::Equal
-        } else {
-            x.total_cmp(&y)
-        }
-    });
-    let Some(first) = options.first() else {
-        return Side::Right;
-    };
-    let w = to_na(threat_body.velocity);
-    for opt in &options {
-        let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
-        let conflict = neighbors.iter().any(|n| {
-            n.entity != threat_body.entity
-                && conflict_time(state, &v_uav, n, uav_radius, inflate, horizon).is_some()
-        });
-        if !conflict {
-            return opt.side;
-        }
-    }
-    // Nothing is clear: keep turning the way the current manoeuvre turns
-    // (two obstacles side by side: over or around both, instead of
-    // alternating between their inner tangents).
-    match prefer {
-        Some(p) if options.iter().any(|o| o.side == p) => p,
-        _ => first.side,
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::sim::scenarios::CrossingFlows;
     use crate::sim::{SimClock, SimConfig, install};
+    use rapier3d_f64::prelude::ColliderBuilder;
 
     /// Runs `steps` steps, sending every UAV to a goal 5 km to its left
     /// every 40 steps (from step 20): a turn at its overload limit from

@@ -1,0 +1,130 @@
+//! The plain types the planner reasons over: a sensed body, the UAV that
+//! plans, the manoeuvre it flies and the planning settings. The plugin
+//! implements [`Body`] for its neighbour records; [`PlainBody`] is the
+//! same data without ECS, for tests and for embedders.
+
+use nalgebra::Vector3;
+
+use crate::guidance::{ConeCheck, PlaneDecomposition, Side, UavState};
+
+/// A manoeuvre as the planner knows it: against which body (by id), on
+/// which tangent. A UAV announces its own as an intent ([`Body::intent`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Maneuver {
+    /// The id of the body avoided.
+    pub threat: u64,
+    /// The tangent steered to.
+    pub side: Side,
+}
+
+/// A sensed body. Ids are stable and unique within a world (the plugin
+/// uses entity bits); the lower id of a pair settles the ties the
+/// geometry cannot.
+pub trait Body {
+    /// Its id.
+    fn id(&self) -> u64;
+    /// Its centre, m.
+    fn position(&self) -> Vector3<f64>;
+    /// Its velocity, m/s (the planner treats it as constant).
+    fn velocity(&self) -> Vector3<f64>;
+    /// Its radius, m.
+    fn radius(&self) -> f64;
+    /// It is a UAV that avoids too (its side must agree with ours).
+    fn is_uav(&self) -> bool;
+    /// The manoeuvre it announced, if it avoids something.
+    fn intent(&self) -> Option<Maneuver>;
+}
+
+/// A [`Body`] as plain data.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlainBody {
+    /// Its id.
+    pub id: u64,
+    /// Its centre, m.
+    pub position: Vector3<f64>,
+    /// Its velocity, m/s.
+    pub velocity: Vector3<f64>,
+    /// Its radius, m.
+    pub radius: f64,
+    /// It is another UAV.
+    pub is_uav: bool,
+    /// The manoeuvre it announced.
+    pub intent: Option<Maneuver>,
+}
+
+impl Body for PlainBody {
+    fn id(&self) -> u64 {
+        self.id
+    }
+    fn position(&self) -> Vector3<f64> {
+        self.position
+    }
+    fn velocity(&self) -> Vector3<f64> {
+        self.velocity
+    }
+    fn radius(&self) -> f64 {
+        self.radius
+    }
+    fn is_uav(&self) -> bool {
+        self.is_uav
+    }
+    fn intent(&self) -> Option<Maneuver> {
+        self.intent
+    }
+}
+
+/// The UAV that plans.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Own {
+    /// Its id.
+    pub id: u64,
+    /// Its state (position, speed, heading, flight-path angle).
+    pub state: UavState,
+    /// Its velocity as the others sense it, m/s: a pair computes its
+    /// agreed side from the same sensed positions and velocities.
+    pub velocity: Vector3<f64>,
+    /// Its radius, m.
+    pub radius: f64,
+    /// The manoeuvre under way, if any.
+    pub maneuver: Option<Maneuver>,
+}
+
+impl Own {
+    /// The side of the manoeuvre under way against `other`, if any.
+    pub fn side_against(&self, other: u64) -> Option<Side> {
+        self.maneuver.filter(|m| m.threat == other).map(|m| m.side)
+    }
+}
+
+/// The settings of a decision (validated with the plugin's configuration:
+/// `margin` ≥ 0, `horizon` > 0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanConfig {
+    /// R_p = (both radii)(1 + margin).
+    pub margin: f64,
+    /// Look-ahead of the cone checks, s.
+    pub horizon: f64,
+}
+
+impl PlanConfig {
+    /// The factor on the summed radii.
+    pub fn inflate(&self) -> f64 {
+        1.0 + self.margin
+    }
+}
+
+/// One evaluated threat: a sensed body the cone check predicts a collision
+/// with, within the horizon.
+#[derive(Debug, Clone, Copy)]
+pub struct Threat {
+    /// Its index in the evaluated bodies.
+    pub index: usize,
+    /// The R_p its check used, m.
+    pub rp: f64,
+    /// Its time to closest approach, s.
+    pub t_ca: f64,
+    /// The geometry of the encounter.
+    pub geom: PlaneDecomposition,
+    /// The cone check, with the tangent options.
+    pub check: ConeCheck,
+}

@@ -1,0 +1,446 @@
+//! The plan search: which tangent, of which threat, a UAV among several
+//! threats steers to, and when the manoeuvre under way stands. Every
+//! candidate is judged by its *target velocity* — the UAV velocity its
+//! tangent asks for (the relative velocity turned onto the tangent, plus
+//! the threat's velocity) — against the other bodies, as constant-velocity
+//! bodies.
+//!
+//! Work per decision is bounded by the bodies a UAV tracks (the plugin
+//! keeps at most `sim::guide::MAX_TRACKED`, 1 024): at most 4 options per
+//! threat, each tested against every tracked body.
+
+use nalgebra::Vector3;
+
+use super::body::{Body, Own, PlanConfig, Threat};
+use super::pair::pair_side;
+use crate::guidance::cone::{TIE_TOLERANCE, collision_predicted};
+use crate::guidance::{ConeCheck, Plane, PlaneDecomposition, Side, TangentOption};
+
+/// The plan under way stands while its target velocity misses every other
+/// predicted threat by this fraction of R_p ([`plan_holds`]); a new plan
+/// must miss every body by R_p itself ([`plan_maneuver`]). Without the gap,
+/// two plans each at the edge of the other's threat replaced each other
+/// every step (found by the sphere scene). Measured with 1.0 instead (no
+/// gap), before the engaged-pair rule of [`plan_maneuver`]: 6 collisions
+/// instead of 1 in `scenes/sphere_1000.ron`, UAVs still flying at 400 s.
+/// With the final rules the gap is about neutral: 1.0 gives 5 collisions
+/// instead of 7 there, and 1 instead of 0 in the 1 000-UAV crossing flows.
+pub const PLAN_HYSTERESIS: f64 = 0.8;
+
+/// The relative velocity after turning onto `side`'s tangent at the
+/// tangent's angle `theta` (rad) in its plane, m/s.
+pub fn turned_rel_velocity(geom: &PlaneDecomposition, side: Side, theta: f64) -> Vector3<f64> {
+    match side.plane() {
+        Plane::Horizontal => {
+            let h = geom.rel_horizontal_speed;
+            Vector3::new(h * theta.cos(), h * theta.sin(), geom.rel_velocity.z)
+        }
+        Plane::Vertical => {
+            let (sh, ch) = geom.rel_heading.sin_cos();
+            let v = geom.rel_speed;
+            Vector3::new(v * theta.cos() * ch, v * theta.cos() * sh, v * theta.sin())
+        }
+    }
+}
+
+/// The UAV velocity a manoeuvre on `side`'s tangent of `threat` aims at
+/// (the relative velocity turned onto the tangent, plus the threat's
+/// velocity), m/s; `None` when that tangent does not exist.
+pub fn target_velocity(
+    geom: &PlaneDecomposition,
+    check: &ConeCheck,
+    side: Side,
+    threat: &impl Body,
+) -> Option<Vector3<f64>> {
+    check
+        .option(side)
+        .map(|o| turned_rel_velocity(geom, side, o.target) + threat.velocity())
+}
+
+/// The time to closest approach (s) when flying `velocity` puts `own` on
+/// collision course (cone and horizon) with `body` at `inflate` × the
+/// summed radii, else `None`.
+pub fn conflict_time(
+    own: &Own,
+    velocity: &Vector3<f64>,
+    body: &impl Body,
+    inflate: f64,
+    horizon: f64,
+) -> Option<f64> {
+    let los = body.position() - own.state.position;
+    let rel = velocity - body.velocity();
+    collision_predicted(&los, &rel, (body.radius() + own.radius) * inflate, horizon)
+        .then(|| los.dot(&rel) / rel.norm_squared())
+}
+
+/// The manoeuvre under way (`own.maneuver`, whose threat was evaluated as
+/// `current`: its index among `bodies`, geometry and check), still turning
+/// toward its tangent, stands: its target velocity ([`target_velocity`]) is
+/// clear of every predicted threat but its own, at [`PLAN_HYSTERESIS`] ×
+/// R_p. (Once the velocity is on or outside the tangent, the manoeuvre
+/// holds it, and every other predicted threat is a conflict.)
+pub fn plan_holds<B: Body>(
+    own: &Own,
+    current: Option<&(usize, PlaneDecomposition, ConeCheck)>,
+    bodies: &[B],
+    threats: &[Threat],
+    cfg: &PlanConfig,
+) -> bool {
+    let (Some((ci, geom, check)), Some(m)) = (current, own.maneuver) else {
+        return false;
+    };
+    let Some(v) = target_velocity(geom, check, m.side, &bodies[*ci]) else {
+        return false;
+    };
+    threats.iter().all(|t| {
+        t.index == *ci
+            || conflict_time(
+                own,
+                &v,
+                &bodies[t.index],
+                cfg.inflate() * PLAN_HYSTERESIS,
+                cfg.horizon,
+            )
+            .is_none()
+    })
+}
+
+/// The plan for a new manoeuvre: the first tangent, of any predicted
+/// threat (`threats`, evaluated over `bodies`), whose target velocity is
+/// clear of every sensed body (`all`) but its own threat — the most
+/// imminent threat's (`primary`) tangents first, then the others', each in
+/// order of needed change (ties: the more imminent threat, then
+/// [`Side::PRIORITY`]); against another UAV that is the most imminent
+/// threat, or that avoids this UAV or is avoided by it, only the side the
+/// pair agrees on ([`pair_side`]: a pair choosing differently cancels).
+/// When no tangent is clear, the one whose first conflict (its time to
+/// closest approach) comes latest: falling back to the single-threat rules
+/// there instead left 2 008 collisions in `scenes/sphere_1000.ron`, against
+/// 1 with this rule. `None` only when no threat has a tangent. Returns the
+/// threat's index in `threats` and the side.
+pub fn plan_maneuver<B: Body>(
+    own: &Own,
+    threats: &[Threat],
+    primary: usize,
+    bodies: &[B],
+    all: &[B],
+    cfg: &PlanConfig,
+) -> Option<(usize, Side)> {
+    let by_change = |a: &(usize, f64, TangentOption), b: &(usize, f64, TangentOption)| {
+        let (x, y) = (a.2.change.abs(), b.2.change.abs());
+        if (x - y).abs() <= TIE_TOLERANCE {
+            a.1.total_cmp(&b.1)
+        } else {
+            x.total_cmp(&y)
+        }
+    };
+    // (threat, its closest approach, option): against another UAV only
+    // the reciprocal side, which the pair agrees on
+    let options_of = |k: usize| {
+        let t = &threats[k];
+        let body = &bodies[t.index];
+        // (a pair already engaged: the other avoids this UAV, or this UAV
+        // it; free sides there let the lower UAV flip while the higher
+        // followed, and the two stayed cancelling)
+        let engaged = body.intent().is_some_and(|i| i.threat == own.id)
+            || own.maneuver.is_some_and(|m| m.threat == body.id());
+        let only = (body.is_uav() && (k == primary || engaged))
+            .then(|| pair_side(own, body, t.rp, cfg.horizon, &t.check));
+        t.check
+            .options
+            .iter()
+            .flatten()
+            .filter(move |o| only.is_none_or(|s| o.side == s))
+            .map(move |o| (k, t.t_ca, *o))
+    };
+    // stable sorts keep the priority order among equal changes
+    let mut first: Vec<_> = options_of(primary).collect();
+    first.sort_by(by_change);
+    let mut rest: Vec<_> = (0..threats.len())
+        .filter(|&k| k != primary)
+        .flat_map(options_of)
+        .collect();
+    rest.sort_by(by_change);
+    // the first clear candidate, else the one whose first conflict (its
+    // closest approach) comes latest
+    let inflate = cfg.inflate();
+    let mut latest: Option<(f64, usize, Side)> = None;
+    for (k, _, o) in first.into_iter().chain(rest) {
+        let t = &threats[k];
+        let body = &bodies[t.index];
+        let Some(v) = target_velocity(&t.geom, &t.check, o.side, body) else {
+            continue;
+        };
+        let first_conflict = all
+            .iter()
+            .filter(|n| n.id() != body.id())
+            .filter_map(|n| conflict_time(own, &v, n, inflate, cfg.horizon))
+            .fold(f64::INFINITY, f64::min);
+        if first_conflict == f64::INFINITY {
+            return Some((k, o.side));
+        }
+        if latest.is_none_or(|l| first_conflict > l.0) {
+            latest = Some((first_conflict, k, o.side));
+        }
+    }
+    latest.map(|(_, k, side)| (k, side))
+}
+
+/// The tangent for a new manoeuvre against `threat` (`threat_body`) under
+/// the single-threat rules: options in order of needed change (ties by
+/// priority); the first whose resulting UAV velocity is outside the cone of
+/// every other body in `all`; when none is, `prefer` (the way the current
+/// manoeuvre turns) if it is an option, else the first.
+pub fn choose_side<B: Body>(
+    own: &Own,
+    threat: &Threat,
+    threat_body: &B,
+    all: &[B],
+    cfg: &PlanConfig,
+    prefer: Option<Side>,
+) -> Side {
+    let mut options: Vec<_> = threat.check.options.iter().flatten().copied().collect();
+    // stable sort keeps the priority order among equal changes
+    options.sort_by(|a, b| {
+        let (x, y) = (a.change.abs(), b.change.abs());
+        if (x - y).abs() <= TIE_TOLERANCE {
+            std::cmp::Ordering::Equal
+        } else {
+            x.total_cmp(&y)
+        }
+    });
+    let Some(first) = options.first() else {
+        return Side::Right;
+    };
+    let w = threat_body.velocity();
+    let inflate = cfg.inflate();
+    for opt in &options {
+        let v_uav = turned_rel_velocity(&threat.geom, opt.side, opt.target) + w;
+        let conflict = all.iter().any(|n| {
+            n.id() != threat_body.id()
+                && conflict_time(own, &v_uav, n, inflate, cfg.horizon).is_some()
+        });
+        if !conflict {
+            return opt.side;
+        }
+    }
+    // Nothing is clear: keep turning the way the current manoeuvre turns
+    // (two obstacles side by side: over or around both, instead of
+    // alternating between their inner tangents).
+    match prefer {
+        Some(p) if options.iter().any(|o| o.side == p) => p,
+        _ => first.side,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guidance::{ObstacleState, UavState, collision_cone_check, plane_decomposition};
+    use crate::plan::{Maneuver, PlainBody};
+
+    const CFG: PlanConfig = PlanConfig {
+        margin: 0.0,
+        horizon: 1000.0,
+    };
+
+    fn own(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> Own {
+        Own {
+            id,
+            state: UavState::from_velocity(p, v).unwrap(),
+            velocity: v,
+            radius: 5.0,
+            maneuver: None,
+        }
+    }
+
+    fn body(id: u64, p: Vector3<f64>, v: Vector3<f64>, radius: f64) -> PlainBody {
+        PlainBody {
+            id,
+            position: p,
+            velocity: v,
+            radius,
+            is_uav: false,
+            intent: None,
+        }
+    }
+
+    /// The threats among `bodies`, as the plugin evaluates them.
+    fn threats(own: &Own, bodies: &[PlainBody]) -> Vec<Threat> {
+        bodies
+            .iter()
+            .enumerate()
+            .filter_map(|(index, b)| {
+                let rp = (b.radius + own.radius) * CFG.inflate();
+                let obstacle = ObstacleState::moving(b.position, b.velocity);
+                let geom = plane_decomposition(&own.state, &obstacle, rp).ok()?;
+                let check = collision_cone_check(&geom, CFG.horizon).ok()?;
+                check.collision_predicted.then(|| Threat {
+                    index,
+                    rp,
+                    t_ca: check.time_to_closest_approach.unwrap_or(f64::INFINITY),
+                    geom,
+                    check,
+                })
+            })
+            .collect()
+    }
+
+    fn v3(x: f64, y: f64, z: f64) -> Vector3<f64> {
+        Vector3::new(x, y, z)
+    }
+
+    /// The target velocity lies on the tangent: flown straight, the
+    /// relative line never enters R_p, and with everything in one
+    /// horizontal plane a horizontal tangent grazes it (closest approach =
+    /// R_p). (Out of that plane a horizontal tangent grazes in projection
+    /// only, and the 3-D miss is larger.)
+    #[test]
+    fn a_target_velocity_grazes_the_expanded_sphere() {
+        let miss = |me: &Own, b: &PlainBody, v: Vector3<f64>| {
+            let (los, rel) = (b.position - me.state.position, v - b.velocity);
+            let s = los.dot(&rel) / rel.norm_squared();
+            (los - rel * s).norm()
+        };
+        let me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        for (b, coplanar) in [
+            (
+                body(2, v3(3000.0, 10.0, 0.0), v3(-20.0, 5.0, 0.0), 300.0),
+                true,
+            ),
+            (
+                body(2, v3(3000.0, 10.0, 20.0), v3(-20.0, 5.0, 3.0), 300.0),
+                false,
+            ),
+        ] {
+            let t = threats(&me, &[b]);
+            assert_eq!(t.len(), 1);
+            let mut horizontal = 0;
+            for o in t[0].check.options.iter().flatten() {
+                let v = target_velocity(&t[0].geom, &t[0].check, o.side, &b).unwrap();
+                let m = miss(&me, &b, v);
+                assert!(m >= t[0].rp * (1.0 - 1e-9), "{:?}: miss {m}", o.side);
+                if coplanar && o.side.plane() == Plane::Horizontal {
+                    horizontal += 1;
+                    assert!(
+                        (m - t[0].rp).abs() < 1e-6 * t[0].rp,
+                        "{:?}: miss {m}",
+                        o.side
+                    );
+                }
+            }
+            assert!(!coplanar || horizontal == 2);
+        }
+    }
+
+    /// One threat and nothing else: the smallest change wins; a body
+    /// sitting on that tangent's path moves the plan to another side,
+    /// clear of both.
+    #[test]
+    fn the_plan_is_the_smallest_clear_change() {
+        let me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        // slightly left of the line of flight: turning right is smaller
+        let obstacle = body(2, v3(3000.0, 50.0, 0.0), v3(0.0, 0.0, 0.0), 300.0);
+        let alone = [obstacle];
+        let t = threats(&me, &alone);
+        let smallest = t[0].check.smallest_change().unwrap().side;
+        assert_eq!(
+            plan_maneuver(&me, &t, 0, &alone, &alone, &CFG),
+            Some((0, smallest))
+        );
+        // a second body where that tangent leads
+        let v = target_velocity(&t[0].geom, &t[0].check, smallest, &obstacle).unwrap();
+        let blocker = body(3, v.normalize() * 6000.0, v3(0.0, 0.0, 0.0), 300.0);
+        let both = [obstacle, blocker];
+        let t = threats(&me, &both);
+        assert_eq!(t.len(), 1, "the blocker is not a threat yet");
+        let (k, side) = plan_maneuver(&me, &t, 0, &both, &both, &CFG).unwrap();
+        assert_eq!(k, 0);
+        assert_ne!(side, smallest);
+        let v = target_velocity(&t[0].geom, &t[0].check, side, &obstacle).unwrap();
+        assert!(conflict_time(&me, &v, &blocker, CFG.inflate(), CFG.horizon).is_none());
+    }
+
+    /// Every tangent blocked: the plan whose first conflict comes latest.
+    #[test]
+    fn with_nothing_clear_the_latest_conflict_wins() {
+        let me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        let obstacle = body(2, v3(3000.0, 50.0, 0.0), v3(0.0, 0.0, 0.0), 300.0);
+        let t = threats(&me, &[obstacle]);
+        // one blocker on each tangent's path, at distances 4, 5, 6 and 7 km
+        let mut bodies = vec![obstacle];
+        for (i, o) in t[0].check.options.iter().flatten().enumerate() {
+            let v = target_velocity(&t[0].geom, &t[0].check, o.side, &obstacle).unwrap();
+            let d = 4000.0 + 1000.0 * i as f64;
+            bodies.push(body(
+                10 + i as u64,
+                v.normalize() * d,
+                v3(0.0, 0.0, 0.0),
+                300.0,
+            ));
+        }
+        let n = bodies.len() - 1;
+        assert!(n >= 2, "{n} options");
+        let t = threats(&me, &bodies);
+        let (_, side) = plan_maneuver(&me, &t, 0, &bodies, &bodies, &CFG).unwrap();
+        let last = t[0].check.options.iter().flatten().nth(n - 1).unwrap().side;
+        assert_eq!(side, last, "the blocker farthest away");
+    }
+
+    /// The manoeuvre under way stands while its target misses every other
+    /// threat; a new threat on its path ends it.
+    #[test]
+    fn a_plan_holds_until_a_threat_blocks_its_target() {
+        let mut me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        let obstacle = body(2, v3(3000.0, 50.0, 0.0), v3(0.0, 0.0, 0.0), 300.0);
+        let t = threats(&me, &[obstacle]);
+        let side = t[0].check.smallest_change().unwrap().side;
+        me.maneuver = Some(Maneuver { threat: 2, side });
+        let current = (0, t[0].geom, t[0].check);
+        assert!(plan_holds(&me, Some(&current), &[obstacle], &t, &CFG));
+        // a threat on the target velocity's path (and on today's too)
+        let v = target_velocity(&t[0].geom, &t[0].check, side, &obstacle).unwrap();
+        let closer = (v.normalize() + v3(1.0, 0.0, 0.0)).normalize() * 5000.0;
+        let blocker = body(3, closer, v3(0.0, 0.0, 0.0), 800.0);
+        let both = [obstacle, blocker];
+        let t = threats(&me, &both);
+        assert_eq!(t.len(), 2);
+        assert!(!plan_holds(&me, Some(&current), &both, &t, &CFG));
+        // no manoeuvre under way: nothing holds
+        me.maneuver = None;
+        assert!(!plan_holds(&me, Some(&current), &both, &t, &CFG));
+    }
+
+    /// The single-threat rule: the smallest change unless another body is
+    /// on its path; with every option blocked, the preferred side.
+    #[test]
+    fn choose_side_avoids_other_bodies_and_keeps_the_preferred_turn() {
+        let me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        let obstacle = body(2, v3(3000.0, 50.0, 0.0), v3(0.0, 0.0, 0.0), 300.0);
+        let t = threats(&me, &[obstacle])[0];
+        let smallest = t.check.smallest_change().unwrap().side;
+        assert_eq!(
+            choose_side(&me, &t, &obstacle, &[obstacle], &CFG, None),
+            smallest
+        );
+        let mut bodies = vec![obstacle];
+        for (i, o) in t.check.options.iter().flatten().enumerate() {
+            let v = target_velocity(&t.geom, &t.check, o.side, &obstacle).unwrap();
+            bodies.push(body(
+                10 + i as u64,
+                v.normalize() * 5000.0,
+                v3(0.0, 0.0, 0.0),
+                300.0,
+            ));
+        }
+        let prefer = t.check.options.iter().flatten().last().unwrap().side;
+        assert_eq!(
+            choose_side(&me, &t, &obstacle, &bodies, &CFG, Some(prefer)),
+            prefer
+        );
+        assert_eq!(
+            choose_side(&me, &t, &obstacle, &bodies, &CFG, None),
+            smallest
+        );
+    }
+}
