@@ -6,7 +6,7 @@
 //! bodies.
 //!
 //! Work per decision is bounded by the bodies a UAV tracks (the plugin
-//! keeps at most `sim::guide::MAX_TRACKED`, 1 024): at most 4 options per
+//! keeps at most `sim::sense::MAX_TRACKED`, 1 024): at most 4 options per
 //! threat, each tested against every tracked body.
 
 use nalgebra::Vector3;

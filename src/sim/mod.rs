@@ -34,12 +34,14 @@
 //! 2. `Sense`: each UAV's [`Neighbors`] candidates from rapier's broad-phase
 //!    BVH, queried every [`SimConfig::sense_every`] steps with a
 //!    speed-bounded reach, one descent per group of nearby UAVs (in
-//!    parallel; [`guide::sense_neighbors`]). Never an all-pairs loop.
+//!    parallel; [`sense::sense_neighbors`]). Never an all-pairs loop.
 //! 3. `Guide`: for every UAV, in parallel (row by row over the tables'
 //!    columns, `contiguous_par_iter_mut`), the bodies within
 //!    [`SimConfig::sensing_range`] among its candidates (read in place,
-//!    [`Neighbors::sensed`]), threat selection, the cone check and the PN
-//!    command ([`guide`]).
+//!    [`Neighbors::sensed`]), threat evaluation and schedule, the cone
+//!    check and the PN command ([`guide`]); the decisions beyond the
+//!    paper's law (plan search, holding, pair sides, gain) are the pure
+//!    functions of [`crate::plan`].
 //! 4. `Actuate`: the commanded rates integrate each UAV's [`Flight`] over dt
 //!    (speed clamped to its limits), and its body moves by the mean of the
 //!    old and new velocity times dt — the trapezoidal step of
@@ -83,6 +85,7 @@ pub mod guide;
 pub mod limits;
 mod physics;
 pub mod scenarios;
+pub mod sense;
 #[allow(unsafe_code)]
 mod simd;
 
@@ -538,7 +541,7 @@ pub fn install(
         )
             .chain()
             .in_set(SimSystems::Sync),
-        guide::sense_neighbors.in_set(SimSystems::Sense),
+        sense::sense_neighbors.in_set(SimSystems::Sense),
         guide::guide_uavs.in_set(SimSystems::Guide),
         (physics::actuate_uavs, physics::actuate_obstacles)
             .chain()
