@@ -5,7 +5,7 @@
 
 use nalgebra::Vector3;
 
-use crate::guidance::{ConeCheck, PlaneDecomposition, Side, UavState};
+use crate::guidance::{ConeCheck, OverloadLimit, PlaneDecomposition, Side, UavState};
 
 /// A manoeuvre as the planner knows it: against which body (by id), on
 /// which tangent. A UAV announces its own as an intent ([`Body::intent`]).
@@ -85,6 +85,8 @@ pub struct Own {
     pub velocity: Vector3<f64>,
     /// Its radius, m.
     pub radius: f64,
+    /// Its maximum overload.
+    pub limit: OverloadLimit,
     /// The manoeuvre under way, if any.
     pub maneuver: Option<Maneuver>,
 }
@@ -97,13 +99,16 @@ impl Own {
 }
 
 /// The settings of a decision (validated with the plugin's configuration:
-/// `margin` ≥ 0, `horizon` > 0).
+/// `margin` ≥ 0, `horizon` > 0, `convergence_tolerance` in (0, π/2)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlanConfig {
     /// R_p = (both radii)(1 + margin).
     pub margin: f64,
     /// Look-ahead of the cone checks, s.
     pub horizon: f64,
+    /// |η| at which a manoeuvre counts as converged, rad: its sine is
+    /// eq. (23)'s ε in the gain bounds that decide reachability.
+    pub convergence_tolerance: f64,
 }
 
 impl PlanConfig {

@@ -24,6 +24,6 @@ pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, Threat};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
 pub use search::{
-    PLAN_HYSTERESIS, choose_side, conflict_time, plan_holds, plan_maneuver, target_velocity,
-    turned_rel_velocity,
+    PLAN_HYSTERESIS, choose_side, conflict_time, plan_holds, plan_maneuver, reachable,
+    target_velocity, turned_rel_velocity,
 };

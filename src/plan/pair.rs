@@ -196,6 +196,7 @@ mod pair_tests {
             state: UavState::from_velocity(p, v).unwrap(),
             velocity: v,
             radius: 5.0,
+            limit: crate::guidance::OverloadLimit::new(3.0),
             maneuver: None,
         };
         let body = PlainBody {

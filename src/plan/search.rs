@@ -14,7 +14,9 @@ use nalgebra::Vector3;
 use super::body::{Body, Own, PlanConfig, Threat};
 use super::pair::pair_side;
 use crate::guidance::cone::{TIE_TOLERANCE, collision_predicted};
-use crate::guidance::{ConeCheck, Plane, PlaneDecomposition, Side, TangentOption};
+use crate::guidance::{
+    ConeCheck, Plane, PlaneDecomposition, Side, TangentOption, avoidance_vector, gain_bounds,
+};
 
 /// The plan under way stands while its target velocity misses every other
 /// predicted threat by this fraction of R_p ([`plan_holds`]); a new plan
@@ -118,6 +120,14 @@ pub fn plan_holds<B: Body>(
 /// there instead left 2 008 collisions in `scenes/sphere_1000.ron`, against
 /// 1 with this rule. `None` only when no threat has a tangent. Returns the
 /// threat's index in `threats` and the side.
+///
+/// Candidates the UAV can reach in time ([`reachable`]) come first: a clear
+/// reachable one, else the reachable one whose first conflict comes
+/// latest, and only when no candidate is reachable the rule above over
+/// all of them. Without it a UAV converged on one tangent of an obstacle
+/// switched to the opposite one (25° away, 1.7 s before contact, 3 g at
+/// 100 m/s) because the first had a conflict with another body, saturated
+/// and flew into the obstacle (`crossing_flows_1000` with seed 17).
 pub fn plan_maneuver<B: Body>(
     own: &Own,
     threats: &[Threat],
@@ -164,9 +174,16 @@ pub fn plan_maneuver<B: Body>(
     // the first clear candidate, else the one whose first conflict (its
     // closest approach) comes latest
     let inflate = cfg.inflate();
-    let mut latest: Option<(f64, usize, Side)> = None;
+    let primary_contact = contact_time(&threats[primary]);
+    // per class (reachable, not): the first clear, and the latest conflict
+    let mut clear: [Option<(usize, Side)>; 2] = [None, None];
+    let mut latest: [Option<(f64, usize, Side)>; 2] = [None, None];
     for (k, _, o) in first.into_iter().chain(rest) {
         let t = &threats[k];
+        let class = usize::from(!reachable(own, t, &o, primary_contact, cfg));
+        if clear[class].is_some() {
+            continue;
+        }
         let body = &bodies[t.index];
         let Some(v) = target_velocity(&t.geom, &t.check, o.side, body) else {
             continue;
@@ -177,13 +194,62 @@ pub fn plan_maneuver<B: Body>(
             .filter_map(|n| conflict_time(own, &v, n, inflate, cfg.horizon))
             .fold(f64::INFINITY, f64::min);
         if first_conflict == f64::INFINITY {
-            return Some((k, o.side));
-        }
-        if latest.is_none_or(|l| first_conflict > l.0) {
-            latest = Some((first_conflict, k, o.side));
+            if class == 0 {
+                return Some((k, o.side));
+            }
+            clear[1] = Some((k, o.side));
+        } else if latest[class].is_none_or(|l| first_conflict > l.0) {
+            latest[class] = Some((first_conflict, k, o.side));
         }
     }
-    latest.map(|(_, k, side)| (k, side))
+    let latest = latest.map(|l| l.map(|(_, k, side)| (k, side)));
+    latest[0].or(clear[1]).or(latest[1])
+}
+
+/// The time until the straight relative line of `threat` first touches its
+/// R_p, s (infinite when it never does).
+fn contact_time(threat: &Threat) -> f64 {
+    threat.check.time_to_contact.unwrap_or(f64::INFINITY)
+}
+
+/// Can the UAV reach option `o` of `threat` in time? The paper's own test:
+/// the gain bounds of its avoidance vector are feasible (some N completes
+/// the manoeuvre before the tangent point, eq. 23, within the maximum
+/// overload; [`crate::guidance::gain_bounds`]). For a threat other than
+/// the primary one, the turn must also end before the primary threat's
+/// first contact with R_p (`primary_contact`, s): the relative velocity
+/// turns at most at a_max / |v_rel| (its horizontal part at a_max /
+/// |v_rel,h|), so the change needs at least |change| · |v_rel| / a_max
+/// seconds. A tangent within the convergence tolerance is reached.
+pub fn reachable(
+    own: &Own,
+    threat: &Threat,
+    o: &TangentOption,
+    primary_contact: f64,
+    cfg: &PlanConfig,
+) -> bool {
+    let speed = match o.side.plane() {
+        Plane::Horizontal => threat.geom.rel_horizontal_speed,
+        Plane::Vertical => threat.geom.rel_speed,
+    };
+    let needed = o.change.abs() * speed / own.limit.max_normal_accel();
+    if needed > contact_time(threat).min(primary_contact) {
+        return false;
+    }
+    // on the tangent already (the bounds are not defined there: η0 below
+    // the completion threshold)
+    o.change.abs() <= cfg.convergence_tolerance
+        || avoidance_vector(&threat.geom, o.side)
+            .and_then(|av| {
+                gain_bounds(
+                    &own.state,
+                    &threat.geom,
+                    &av,
+                    &own.limit,
+                    cfg.convergence_tolerance.sin(),
+                )
+            })
+            .is_ok_and(|b| b.feasible())
 }
 
 /// The tangent for a new manoeuvre against `threat` (`threat_body`) under
@@ -242,6 +308,7 @@ mod tests {
     const CFG: PlanConfig = PlanConfig {
         margin: 0.0,
         horizon: 1000.0,
+        convergence_tolerance: 0.001,
     };
 
     fn own(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> Own {
@@ -250,6 +317,7 @@ mod tests {
             state: UavState::from_velocity(p, v).unwrap(),
             velocity: v,
             radius: 5.0,
+            limit: crate::guidance::OverloadLimit::new(3.0),
             maneuver: None,
         }
     }
@@ -442,5 +510,49 @@ mod tests {
             choose_side(&me, &t, &obstacle, &bodies, &CFG, None),
             smallest
         );
+    }
+
+    /// Reachability: near an obstacle only small changes can be flown in
+    /// time at 3 g; far from it every tangent can. The plan prefers a
+    /// reachable tangent with a late conflict to a clear one out of reach.
+    #[test]
+    fn unreachable_tangents_come_last() {
+        let me = own(1, v3(0.0, 0.0, 0.0), v3(100.0, 0.0, 0.0));
+        let near = body(2, v3(150.0, 30.0, 0.0), v3(0.0, 0.0, 0.0), 50.0);
+        let t = threats(&me, &[near])[0];
+        let opts: Vec<_> = t.check.options.iter().flatten().copied().collect();
+        let ok: Vec<bool> = opts
+            .iter()
+            .map(|o| reachable(&me, &t, o, f64::INFINITY, &CFG))
+            .collect();
+        assert!(
+            ok.iter().any(|&r| r) && ok.iter().any(|&r| !r),
+            "{opts:?} {ok:?}"
+        );
+        let far = body(2, v3(4500.0, 20.0, 0.0), v3(0.0, 0.0, 0.0), 50.0);
+        let tf = threats(&me, &[far])[0];
+        assert!(tf.check.options.iter().flatten().all(|o| reachable(
+            &me,
+            &tf,
+            o,
+            f64::INFINITY,
+            &CFG
+        )));
+        // block every reachable tangent of the near obstacle, late
+        let mut bodies = vec![near];
+        for (o, _) in opts.iter().zip(&ok).filter(|(_, r)| **r) {
+            let v = target_velocity(&t.geom, &t.check, o.side, &near).unwrap();
+            bodies.push(body(
+                10 + bodies.len() as u64,
+                v.normalize() * 2500.0,
+                v3(0.0, 0.0, 0.0),
+                100.0,
+            ));
+        }
+        let ts = threats(&me, &bodies);
+        let (k, side) = plan_maneuver(&me, &ts, 0, &bodies, &bodies, &CFG).unwrap();
+        assert_eq!(ts[k].index, 0);
+        let o = ts[k].check.option(side).unwrap();
+        assert!(reachable(&me, &ts[k], &o, f64::INFINITY, &CFG), "{side:?}");
     }
 }

@@ -27,7 +27,9 @@
 //!   the most imminent threat's first, then every other threat's, each in
 //!   order of needed change — whose target is clear of every sensed body
 //!   at R_p; when none is, the one whose first conflict comes latest
-//!   ([`crate::plan::plan_maneuver`]). Found by the sphere scene: under the single-threat
+//!   ([`crate::plan::plan_maneuver`]). Tangents the UAV can still reach
+//!   in time (the paper's gain bounds feasible, [`crate::plan::reachable`])
+//!   are ranked before all others. Found by the sphere scene: under the single-threat
 //!   rules alone a UAV among hundreds of threats switched to whichever was
 //!   most imminent every step or two and never turned far enough for any
 //!   (`scenes/sphere_1000.ron`: 2 608 collisions, 1 with the plan search).
@@ -578,6 +580,7 @@ fn guide_core(
         state,
         velocity: to_na(motion.velocity),
         radius: uav.radius,
+        limit,
         maneuver: match (avoiding, g.threat, g.side) {
             (true, Some(t), Some(side)) => Some(Maneuver {
                 threat: t.to_bits(),
@@ -589,6 +592,7 @@ fn guide_core(
     let plan_cfg = PlanConfig {
         margin: cfg.margin,
         horizon: cfg.horizon,
+        convergence_tolerance: cfg.convergence_tolerance,
     };
     let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
     if let Some((ci, geom, check)) = current.as_ref()
