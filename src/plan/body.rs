@@ -116,6 +116,100 @@ impl PlanConfig {
     pub fn inflate(&self) -> f64 {
         1.0 + self.margin
     }
+
+    /// Checks the ranges above (the plugin's configuration passes them by
+    /// construction; this is for callers of the pure layer).
+    pub fn validate(&self) -> Result<(), PlanConfigError> {
+        let bad = |field: &'static str, value: f64, range: &'static str| {
+            Err(PlanConfigError {
+                field,
+                value,
+                range,
+            })
+        };
+        if !(self.margin.is_finite() && self.margin >= 0.0) {
+            return bad("margin", self.margin, "finite and >= 0");
+        }
+        if !(self.horizon > 0.0) {
+            return bad("horizon", self.horizon, "> 0 (infinite allowed)");
+        }
+        let t = self.convergence_tolerance;
+        if !(t > 0.0 && t < std::f64::consts::FRAC_PI_2) {
+            return bad("convergence_tolerance", t, "in (0, pi/2) rad");
+        }
+        Ok(())
+    }
+}
+
+/// A [`PlanConfig`] field out of its range.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("plan config: {field} = {value} must be {range}")]
+pub struct PlanConfigError {
+    /// The field.
+    pub field: &'static str,
+    /// Its value.
+    pub value: f64,
+    /// The range it must lie in.
+    pub range: &'static str,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_plan_config_out_of_range_is_named() {
+        let ok = PlanConfig {
+            margin: 0.005,
+            horizon: 6.0,
+            convergence_tolerance: 0.001,
+        };
+        assert_eq!(ok.validate(), Ok(()));
+        assert!(
+            PlanConfig {
+                horizon: f64::INFINITY,
+                ..ok
+            }
+            .validate()
+            .is_ok()
+        );
+        for (cfg, field) in [
+            (PlanConfig { margin: -0.1, ..ok }, "margin"),
+            (
+                PlanConfig {
+                    margin: f64::NAN,
+                    ..ok
+                },
+                "margin",
+            ),
+            (PlanConfig { horizon: 0.0, ..ok }, "horizon"),
+            (
+                PlanConfig {
+                    horizon: f64::NAN,
+                    ..ok
+                },
+                "horizon",
+            ),
+            (
+                PlanConfig {
+                    convergence_tolerance: 0.0,
+                    ..ok
+                },
+                "convergence_tolerance",
+            ),
+            (
+                PlanConfig {
+                    convergence_tolerance: 2.0,
+                    ..ok
+                },
+                "convergence_tolerance",
+            ),
+        ] {
+            let e = cfg.validate().unwrap_err();
+            assert_eq!(e.field, field);
+            assert!(e.to_string().contains(field), "{e}");
+        }
+    }
 }
 
 /// One evaluated threat: a sensed body the cone check predicts a collision

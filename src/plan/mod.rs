@@ -5,7 +5,8 @@
 //!
 //! Entry points:
 //! - [`Body`] (a sensed body; [`PlainBody`] as data), [`Own`] (the UAV that
-//!   plans, with its [`Maneuver`] under way), [`PlanConfig`], [`Threat`];
+//!   plans, with its [`Maneuver`] under way), [`PlanConfig`] (checked by
+//!   [`PlanConfig::validate`]), [`Threat`];
 //! - [`plan_maneuver`]: the tangent, of any threat, a new manoeuvre
 //!   steers to; [`plan_holds`]: whether the manoeuvre under way stands;
 //!   [`choose_side`]: the single-threat rule's side;
@@ -14,13 +15,18 @@
 //!   sides;
 //! - [`gain_for`] with [`GainPolicy`]: the navigation gain a new
 //!   manoeuvre flies, from the encounter's bounds.
+//!
+//! Work per decision is bounded: at most 4 options per threat, each tested
+//! against every body the UAV tracks, and the plugin keeps at most
+//! `sim::sense::MAX_TRACKED` (1 024) bodies per UAV — at most 4 096
+//! candidates × 1 024 bodies per decision, whatever the scene.
 
 mod body;
 mod gain;
 mod pair;
 mod search;
 
-pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, Threat};
+pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
 pub use search::{
