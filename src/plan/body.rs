@@ -130,11 +130,11 @@ impl PlanConfig {
         if !(self.margin.is_finite() && self.margin >= 0.0) {
             return bad("margin", self.margin, "finite and >= 0");
         }
-        if !(self.horizon > 0.0) {
+        if self.horizon.is_nan() || self.horizon <= 0.0 {
             return bad("horizon", self.horizon, "> 0 (infinite allowed)");
         }
         let t = self.convergence_tolerance;
-        if !(t > 0.0 && t < std::f64::consts::FRAC_PI_2) {
+        if t.is_nan() || t <= 0.0 || t >= std::f64::consts::FRAC_PI_2 {
             return bad("convergence_tolerance", t, "in (0, pi/2) rad");
         }
         Ok(())
