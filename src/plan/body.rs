@@ -98,6 +98,22 @@ impl Own {
     }
 }
 
+#[cfg(test)]
+impl Own {
+    /// A 5 m UAV with a 3 g limit at `p` flying `v`, no manoeuvre under
+    /// way (the plan layer's unit tests).
+    pub(crate) fn for_test(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> Self {
+        Own {
+            id,
+            state: UavState::from_velocity(p, v).unwrap(),
+            velocity: v,
+            radius: 5.0,
+            limit: OverloadLimit::new(3.0),
+            maneuver: None,
+        }
+    }
+}
+
 /// The settings of a decision (validated with the plugin's configuration:
 /// `margin` ≥ 0, `horizon` > 0, `convergence_tolerance` in (0, π/2)).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -117,6 +117,7 @@ pub fn cancelling_pair_fix(own: &Own, body: &impl Body, check: &ConeCheck) -> Op
 mod tests {
     use super::*;
     use crate::guidance::{ObstacleState, UavState, collision_cone_check, plane_decomposition};
+    use crate::plan::{Maneuver, PlainBody};
     use nalgebra::Vector3;
 
     fn check(a: (Vector3<f64>, Vector3<f64>), b: (Vector3<f64>, Vector3<f64>)) -> ConeCheck {
@@ -181,24 +182,9 @@ mod tests {
         assert_eq!(reciprocal_side(&c, 1, 2), Side::Down);
         assert_eq!(reciprocal_side(&c, 2, 1), Side::Down);
     }
-}
-
-#[cfg(test)]
-mod pair_tests {
-    use super::*;
-    use crate::guidance::{ObstacleState, UavState, collision_cone_check, plane_decomposition};
-    use crate::plan::{Maneuver, PlainBody};
-    use nalgebra::Vector3;
 
     fn uav(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> (Own, PlainBody) {
-        let own = Own {
-            id,
-            state: UavState::from_velocity(p, v).unwrap(),
-            velocity: v,
-            radius: 5.0,
-            limit: crate::guidance::OverloadLimit::new(3.0),
-            maneuver: None,
-        };
+        let own = Own::for_test(id, p, v);
         let body = PlainBody {
             id,
             position: p,

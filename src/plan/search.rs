@@ -302,7 +302,7 @@ pub fn choose_side<B: Body>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::{ObstacleState, UavState, collision_cone_check, plane_decomposition};
+    use crate::guidance::{ObstacleState, collision_cone_check, plane_decomposition};
     use crate::plan::{Maneuver, PlainBody};
 
     const CFG: PlanConfig = PlanConfig {
@@ -312,14 +312,7 @@ mod tests {
     };
 
     fn own(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> Own {
-        Own {
-            id,
-            state: UavState::from_velocity(p, v).unwrap(),
-            velocity: v,
-            radius: 5.0,
-            limit: crate::guidance::OverloadLimit::new(3.0),
-            maneuver: None,
-        }
+        Own::for_test(id, p, v)
     }
 
     fn body(id: u64, p: Vector3<f64>, v: Vector3<f64>, radius: f64) -> PlainBody {
