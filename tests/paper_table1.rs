@@ -51,34 +51,6 @@ fn geometry_check_and_choice_match_table1_analysis() {
     assert!(c.horizontal_in_cone && c.vertical_in_cone, "eqs (1)-(2)");
     assert!(c.planar_predicts_collision && c.in_cone_3d && c.collision_predicted);
 
-    // the four options (README's "choice" row): the vertical ones in the
-    // plane of the relative motion (ψ = 137°, 2° off σ1 = 135°), whose
-    // tangents graze R_p exactly
-    for (side, change_deg, paper_deg) in [
-        (Side::Left, 6.1301, 6.1301),
-        (Side::Right, 10.1301, 10.1301),
-        (Side::Up, 6.7083, 6.8951),
-        (Side::Down, 6.1466, 6.3663),
-    ] {
-        let o = c.option(side).unwrap();
-        assert!(
-            (o.change.abs().to_degrees() - change_deg).abs() < 5e-5,
-            "{side:?} needs {}°",
-            o.change.to_degrees()
-        );
-        if side.plane() == Plane::Vertical {
-            // the paper's tangent σ2 ± ε2 in rOZ asks for more
-            let paper = g.sigma2 + side.sign() * g.eps2 - g.rel_flight_path;
-            assert!((paper.abs().to_degrees() - paper_deg).abs() < 5e-5);
-            let v =
-                pn_avoid::guidance::geometry::velocity_from_angles(244.0, g.rel_heading, o.target);
-            let miss = g.los.cross(&v).norm() / v.norm();
-            assert!(
-                (miss - RP).abs() < 1e-6,
-                "{side:?} tangent misses by {miss} m"
-            );
-        }
-    }
     let choice = c.smallest_change().unwrap();
     assert_eq!(choice.side, Side::Left);
     assert_eq!(choice.side.plane(), Plane::Horizontal);

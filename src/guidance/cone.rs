@@ -173,30 +173,14 @@ pub fn vertical_cone_test(sigma2: f64, eps2: f64, flight_path: f64) -> bool {
     (flight_path - sigma2).abs() < eps2
 }
 
-/// The tangent angle θ of `side` in the decomposed geometry, rad:
-/// horizontal σ1 ± ε1 (eq. 1's bounds, as a heading); vertical σ2' ± α, the
-/// elevations of the two tangents to the sphere inside the vertical plane of
-/// the relative motion ([`vertical_tangent_in`] at ψ_rel; equal to the
-/// paper's σ2 ± ε2 when ψ_rel = σ1, see [`super::geometry::MotionPlane`]).
-/// `None` for a horizontal side when r <= R_p, for a vertical side when the
-/// plane of motion misses the sphere (the relative velocity's straight line
-/// then misses it too).
+/// The tangent angle θ of `side` in the decomposed geometry: σ1 ± ε1
+/// (horizontal) or σ2 ± ε2 (vertical), rad. `None` for a horizontal side when
+/// r <= R_p.
 pub fn tangent_angle(geom: &PlaneDecomposition, side: Side) -> Option<f64> {
     match side.plane() {
         Plane::Horizontal => geom.eps1.map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
-        Plane::Vertical => vertical_tangent_in(geom, geom.rel_heading, side),
+        Plane::Vertical => Some(geom.sigma2 + side.sign() * geom.eps2),
     }
-}
-
-/// The elevation (rad) of `side`'s tangent to the sphere in the vertical
-/// plane of heading `heading`: σ2' ± α of [`super::geometry::motion_plane`];
-/// `None` when that plane misses the sphere or `side` is horizontal.
-pub fn vertical_tangent_in(geom: &PlaneDecomposition, heading: f64, side: Side) -> Option<f64> {
-    if side.plane() != Plane::Vertical {
-        return None;
-    }
-    let m = super::geometry::motion_plane(&geom.los, geom.expanded_radius, heading);
-    m.half_angle.map(|a| m.sigma + side.sign() * a)
 }
 
 /// Collision check of paper §2.2 for a still or moving obstacle (relative

@@ -12,18 +12,19 @@
 //!   sin η), so the UAV follows the tangent line to the tangent point.
 //! * [`ManeuverStatus::Clear`] — and, with `Tracking`, no command at all —
 //!   once the straight line of the relative velocity already misses R_p
-//!   ([`straight_line_clears`]), on either side of the cone. For a still or
-//!   constant-velocity obstacle a straight line that misses keeps missing,
-//!   so holding course is safe, and steering on toward the latched tangent
-//!   would only cross the cone. Both planes are exactly planar problems —
-//!   the horizontal one against the projected disc, the vertical one (the
-//!   vertical plane of the relative motion, [`super::geometry::MotionPlane`])
-//!   against the sphere's section — so from inside the cone the law
-//!   converges before this holds; it is reached when the threat changes its
-//!   velocity (an obstacle turning away: the relative line then clears on
-//!   whichever side, and before, the horizontal law went on turning toward
-//!   its latched tangent, chasing the obstacle — found by
-//!   `converged_and_cleared_are_reported_apart`).
+//!   ([`straight_line_clears`]): in the vertical plane as soon as that holds,
+//!   in the horizontal plane only when the relative velocity is also on or
+//!   beyond the tangent. For a still or constant-velocity obstacle a
+//!   straight line that misses keeps missing, so holding course is safe.
+//!   It is what keeps the vertical manoeuvre sane: when the UAV does not
+//!   fly in the LOS's vertical plane (ψ_rel ≠ σ1), the paper's θ = σ2 ± ε2
+//!   (eq. 11–17) is the tangent in a plane the UAV is not moving in; that
+//!   plane swings round as the UAV draws level with the obstacle, θ keeps
+//!   moving although the 3-D pass is already clear, and chasing it demands
+//!   ever larger overloads near the obstacle (found by the property tests:
+//!   saturation at 5 g with N far below N_max). In the horizontal plane the
+//!   projected problem is exactly planar and the law converges from inside
+//!   the cone, so there this only triggers after an overshoot.
 //! * [`ManeuverStatus::Passed`] — the in-plane range rate is >= 0 (ṙ for the
 //!   horizontal plane, ρ̇ for the vertical one): the closest approach in the
 //!   manoeuvre plane, which for a converged pass is the tangent point, is
@@ -40,9 +41,8 @@
 //! * [`ManeuverStatus::Degenerate`] — the latched plane has no avoidance
 //!   vector here (horizontal plane with r <= R_p: the UAV is above or below
 //!   the obstacle inside its horizontal footprint, only possible if a pass
-//!   was not converged). No command: the UAV holds course for that step. A
-//!   vertical plane of motion that misses the sphere has no tangent either,
-//!   but then the straight line misses too: that is `Clear`.
+//!   was not converged; vertical plane with r = 0). No command: the UAV holds
+//!   course for that step.
 //!
 //! The PN command never steers *into* the obstacle: it turns the relative
 //! velocity toward the tangent, which is outside the cone, and its
@@ -142,8 +142,7 @@ pub fn maneuver_step(
         Ok(av) => av,
         Err(GuidanceError::DegeneratePlane { .. }) => {
             // Horizontal plane: r <= R_p or no horizontal relative motion;
-            // vertical plane: its plane of motion misses the sphere. Still
-            // report a pass when opening.
+            // vertical plane: r = 0. Still report a pass when opening.
             let opening = match side.plane() {
                 Plane::Horizontal => {
                     geom.r > 0.0 && super::avoidance::horizontal_range_rate(geom)? >= 0.0
@@ -152,9 +151,6 @@ pub fn maneuver_step(
             };
             let status = if opening {
                 ManeuverStatus::Passed
-            } else if side.plane() == Plane::Vertical && straight_line_clears(geom, Plane::Vertical)
-            {
-                ManeuverStatus::Clear
             } else {
                 ManeuverStatus::Degenerate
             };
@@ -184,9 +180,11 @@ pub fn maneuver_step(
             command: None,
         });
     }
-    // The straight line already misses, on either side: nothing left to
-    // steer. See the module docs.
-    if straight_line_clears(geom, side.plane()) {
+    // The straight line already misses (horizontal: and the velocity is on
+    // or beyond the tangent): nothing left to steer. See the module docs.
+    let outside = side.sign() * av.eta <= cfg.convergence_tolerance;
+    let may_hold = outside || side.plane() == Plane::Vertical;
+    if may_hold && straight_line_clears(geom, side.plane()) {
         return Ok(ManeuverStep {
             status: if converged {
                 ManeuverStatus::Tracking

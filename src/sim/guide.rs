@@ -617,17 +617,7 @@ fn guide_core(
             .then(|| plan_maneuver(&own, &threats, bi, neighbors, all.get(), &plan_cfg))
             .flatten()
         {
-            // Another tangent of the threat under way only when the current
-            // one's target is blocked: once on a horizontal tangent the
-            // vertical plane of motion touches the sphere, its tangent is
-            // the line already flown and needs ~no change, and the plan
-            // switched to it (the paper's N = 165 encounter replaced its
-            // converged left turn by "down" at 2.21 s).
-            let same_threat = avoiding && g.threat == Some(entity_of(k));
-            let keep = same_plan(k, side)
-                || (same_threat
-                    && plan_holds(&own, current.as_ref(), neighbors, &threats, &plan_cfg));
-            (!keep).then_some((k, side))
+            (!same_plan(k, side)).then_some((k, side))
         } else {
             // the single-threat rules: the most imminent threat, when no
             // manoeuvre is under way, or when it comes before the current
