@@ -5,6 +5,8 @@
 //!   when the manoeuvre starts): 1 000 random single encounters, still and
 //!   moving obstacles, both planes — zero collisions and zero overload
 //!   violations (no step with the command saturated).
+//! * The 9 runs of the 100 000-run long sweep that once saturated or never
+//!   completed (passes over the centre): clean.
 //! * Outside it (`scenes/sweep_outside.ron`: N from below N_min to past
 //!   N_max, the threat sensed late): the outcomes are counted and printed,
 //!   not asserted away; the counts must add up.
@@ -67,6 +69,29 @@ fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
     // every pass outside R_p, at least by the margin aimed for (0.5 %) less
     // one step's graze (dt 0.01 s at up to 300 m/s: millimetres, at most
     // 1e-4 R_p here); the README's 0.00500 R_p
+    let worst = a.min_clearance_fraction.min.unwrap();
+    assert!(worst >= 0.005 - 1e-4, "worst clearance {worst} R_p");
+}
+
+/// The 9 runs of the documented long sweep (`--runs 100000 --seed 11`) that
+/// saturated (22157 … 91026) or never completed (3227, 48123, 51671) while
+/// the vertical tangent was the paper's everywhere: vertical passes under or
+/// over the centre, where the plane rOZ swings. Taken in the plane of the
+/// relative motion inside the footprint, each is clean.
+#[test]
+fn the_long_sweeps_passes_over_the_centre_are_clean() {
+    pool();
+    let scene = pn_avoid::scene::load(Path::new("scenes/sweep_single.ron")).unwrap();
+    let sweep = scene.sweep.clone().unwrap();
+    let indices = [22157, 27695, 57975, 72346, 82258, 91026, 3227, 48123, 51671];
+    let records = run_many(&scene, &sweep, 11, &indices, 2, |_| {});
+    let a = aggregate(&scene.name, 11, &records);
+    assert_eq!(a.runs, 9);
+    assert_eq!(a.vertical, 9, "all vertical manoeuvres");
+    assert_eq!(a.outside_bounds.runs, 0, "N drawn inside the bounds");
+    assert_eq!(a.all.collisions, 0);
+    assert_eq!(a.all.overload_violations, 0, "saturated commands");
+    assert_eq!(a.all.not_converged, 0, "manoeuvres that never completed");
     let worst = a.min_clearance_fraction.min.unwrap();
     assert!(worst >= 0.005 - 1e-4, "worst clearance {worst} R_p");
 }

@@ -51,6 +51,38 @@ fn geometry_check_and_choice_match_table1_analysis() {
     assert!(c.horizontal_in_cone && c.vertical_in_cone, "eqs (1)-(2)");
     assert!(c.planar_predicts_collision && c.in_cone_3d && c.collision_predicted);
 
+    // the four options (README's "choice" row). The UAV is far outside the
+    // footprint (r > R_p), so the vertical ones are the paper's σ2 ± ε2 in
+    // rOZ; ψ = 137° is 2° off σ1 = 135°, and there the paper's tangent passes
+    // farther out than the exact tangent in the plane of the relative motion
+    for (side, change_deg, exact_deg) in [
+        (Side::Left, 6.1301, 6.1301),
+        (Side::Right, 10.1301, 10.1301),
+        (Side::Up, 6.8951, 6.7083),
+        (Side::Down, 6.3663, 6.1466),
+    ] {
+        let o = c.option(side).unwrap();
+        assert!(
+            (o.change.abs().to_degrees() - change_deg).abs() < 5e-5,
+            "{side:?} needs {}°",
+            o.change.to_degrees()
+        );
+        if side.plane() == Plane::Vertical {
+            let paper = g.sigma2 + side.sign() * g.eps2;
+            assert!((o.target - paper).abs() < 1e-12, "{side:?} is not σ2 ± ε2");
+            let exact = pn_avoid::guidance::cone::vertical_tangent_in(&g, g.rel_heading, side)
+                .unwrap()
+                - g.rel_flight_path;
+            assert!((exact.abs().to_degrees() - exact_deg).abs() < 5e-5);
+            let miss = |theta: f64| {
+                let v =
+                    pn_avoid::guidance::geometry::velocity_from_angles(244.0, g.rel_heading, theta);
+                g.los.cross(&v).norm() / v.norm()
+            };
+            assert!((miss(exact + g.rel_flight_path) - RP).abs() < 1e-6);
+            assert!(miss(o.target) > RP + 1.0, "{side:?}: {} m", miss(o.target));
+        }
+    }
     let choice = c.smallest_change().unwrap();
     assert_eq!(choice.side, Side::Left);
     assert_eq!(choice.side.plane(), Plane::Horizontal);

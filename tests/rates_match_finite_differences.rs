@@ -13,9 +13,10 @@
 use nalgebra::Vector3;
 use pn_avoid::guidance::avoidance::{
     avoidance_vector_rate_horizontal, avoidance_vector_rate_vertical, horizontal_range_rate,
-    los_rate_horizontal, los_rate_vertical, range_rate,
+    los_rate_horizontal, los_rate_vertical, paper_vertical_rate, range_rate,
+    vertical_tangent_rate_in,
 };
-use pn_avoid::guidance::cone::tangent_angle;
+use pn_avoid::guidance::cone::{VerticalFrame, tangent_angle, vertical_frame, vertical_tangent_in};
 use pn_avoid::guidance::geometry::wrap_angle;
 use pn_avoid::guidance::{ObstacleState, PlaneDecomposition, Side, UavState, plane_decomposition};
 use proptest::prelude::*;
@@ -141,9 +142,37 @@ fn check_all(tr: &dyn Traj, rp: f64) -> Result<(), TestCaseError> {
         close_fd(fd, an, &format!("eq (10) θ̇ {side:?}"))?;
     }
     for side in [Side::Up, Side::Down] {
-        let an = avoidance_vector_rate_vertical(&g, side).unwrap();
-        let fd = central(tr, rp, h, &|g| tangent_angle(g, side).unwrap(), false);
+        // the paper's tangent σ2 ± ε2 in the plane rOZ through the LOS
+        let an = paper_vertical_rate(&g, side).unwrap();
+        let paper = |g: &PlaneDecomposition| g.sigma2 + side.sign() * g.eps2;
+        let fd = central(tr, rp, h, &paper, false);
         close_fd(fd, an, &format!("eq (17 corr.) θ̇ {side:?}"))?;
+        // the tangent in a fixed vertical plane: the one through the LOS at
+        // t = 0 (the LOS then drifts across it: the section's radius moves)
+        // and the plane of the relative motion (the guidance's θ̇ inside the
+        // footprint, r <= R_p), where it cuts the sphere with room for the
+        // difference steps
+        for (heading, what) in [(g.sigma1, "LOS plane"), (g.rel_heading, "plane of motion")] {
+            let across = -g.los.x * heading.sin() + g.los.y * heading.cos();
+            if across.abs() >= 0.9 * rp {
+                continue;
+            }
+            let an = vertical_tangent_rate_in(&g, heading, side).unwrap();
+            let fd = central(
+                tr,
+                rp,
+                h,
+                &|g| vertical_tangent_in(g, heading, side).unwrap(),
+                false,
+            );
+            close_fd(fd, an, &format!("{what} θ̇ {side:?}"))?;
+        }
+        // the guidance's rate is the one of the frame it picks
+        let own = match vertical_frame(&g) {
+            VerticalFrame::LineOfSight => paper_vertical_rate(&g, side),
+            VerticalFrame::RelativeMotion => vertical_tangent_rate_in(&g, g.rel_heading, side),
+        };
+        prop_assert_eq!(avoidance_vector_rate_vertical(&g, side).ok(), own.ok());
     }
     close_fd(
         central(tr, rp, h, &|g| g.rho, false),
@@ -191,7 +220,7 @@ fn check_all(tr: &dyn Traj, rp: f64) -> Result<(), TestCaseError> {
             -(v * phi.sin() / (g.rho * s2.cos()) + rho_dot / g.rho * (s2.tan() - g.eps2.tan()));
         close(
             eq17,
-            avoidance_vector_rate_vertical(&g, Side::Down).unwrap(),
+            paper_vertical_rate(&g, Side::Down).unwrap(),
             "eq (17) corrected, literal",
         )?;
     }

@@ -2,6 +2,12 @@
 //! horizontal plane (eq. 10) and the vertical plane (eq. 17 corrected, with
 //! ρ̇ from eq. 18 corrected / eq. 22), for still and moving obstacles.
 //!
+//! The vertical plane is the paper's plane rOZ through the LOS while the UAV
+//! is outside the sphere's footprint (r > R_p), and the vertical plane of the
+//! relative motion inside it, where rOZ swings through the pass under or
+//! over the centre ([`super::cone::vertical_frame`] says why). The two
+//! coincide when ψ_rel = σ1, the paper's setting.
+//!
 //! All rates are exact time derivatives of the decomposed geometry under the
 //! current relative velocity (the obstacle's velocity held constant). They
 //! are written in a form without the paper's `1/cos σ` factors, which are
@@ -24,7 +30,7 @@ pub struct AvoidanceVector {
     /// θ, rad: the tangent's heading (horizontal) or flight-path angle
     /// (vertical).
     pub theta: f64,
-    /// θ̇, rad/s (eq. 10 or eq. 17 corrected).
+    /// θ̇, rad/s (eq. 10, or eq. 17 corrected in the plane of motion).
     pub theta_dot: f64,
     /// η = θ − ψ_rel (wrapped) or θ − φ_rel, rad: the angle the relative
     /// velocity still has to turn. Its sign says which way.
@@ -130,20 +136,20 @@ pub fn avoidance_vector_rate_horizontal(
     Ok(sigma_dot + side.sign() * gamma_dot)
 }
 
-/// θ̇ of the vertical avoidance vector θ = σ2 ± ε2, rad/s: eq. (17) with the
-/// correction of NOTES.md (`tan γ` → `tan ε2`),
+/// θ̇ of the paper's vertical avoidance vector θ = σ2 ± ε2 (the tangent in
+/// the plane rOZ through the LOS), rad/s: eq. (17) with the correction of
+/// NOTES.md (`tan γ` → `tan ε2`),
 /// `θ̇ = −( v_rel sin φ_rel / (ρ cos σ2) + (ρ̇/ρ)(tan σ2 ∓ tan ε2) )`,
 /// ρ̇ from eq. (18) corrected. For a moving obstacle v, φ, ψ are those of the
 /// relative velocity. The paper's eq. (14)/(17) is the lower side (θ = σ2 − ε2).
-///
 /// Evaluated as `σ̇2 ± ε̇2`, `ε̇2 = −ρ̇ R_p / (ρ sqrt(ρ² − R_p²))`, free of the
 /// `1/cos σ2` factor.
 ///
+/// The guidance steers on it outside the sphere's footprint
+/// ([`avoidance_vector_rate_vertical`]).
+///
 /// Errors: `side` not vertical, or r = 0.
-pub fn avoidance_vector_rate_vertical(
-    geom: &PlaneDecomposition,
-    side: Side,
-) -> Result<f64, GuidanceError> {
+pub fn paper_vertical_rate(geom: &PlaneDecomposition, side: Side) -> Result<f64, GuidanceError> {
     if side.plane() != Plane::Vertical {
         return Err(GuidanceError::DegeneratePlane {
             plane: Plane::Vertical,
@@ -155,6 +161,69 @@ pub fn avoidance_vector_rate_vertical(
     let sigma_dot = los_rate_vertical(geom)?;
     let eps_dot = -range_rate(geom) * rp / (geom.rho * tangent);
     Ok(sigma_dot + side.sign() * eps_dot)
+}
+
+/// θ̇ of the vertical avoidance vector, rad/s, in the plane
+/// [`super::cone::vertical_frame`] picks: outside the sphere's footprint the
+/// paper's eq. (17) corrected ([`paper_vertical_rate`]); inside it the same
+/// law in the vertical plane of the relative motion
+/// ([`vertical_tangent_rate_in`] at ψ_rel: `σ̇2' ± α̇`,
+/// `α̇ = −ρ̇' R' / (ρ' √(ρ'² − R'²))`), equal to the paper's when ψ_rel = σ1.
+///
+/// Errors: `side` not vertical.
+pub fn avoidance_vector_rate_vertical(
+    geom: &PlaneDecomposition,
+    side: Side,
+) -> Result<f64, GuidanceError> {
+    match super::cone::vertical_frame(geom) {
+        super::cone::VerticalFrame::LineOfSight => paper_vertical_rate(geom, side),
+        super::cone::VerticalFrame::RelativeMotion => {
+            vertical_tangent_rate_in(geom, geom.rel_heading, side)
+        }
+    }
+}
+
+/// The rate (rad/s) of [`super::cone::vertical_tangent_in`] in the fixed
+/// vertical plane of heading `heading`, as the pair moves with its relative
+/// velocity: with (a, y, z) the LOS along, across and up the plane,
+/// `σ̇2' = (a ż − z ȧ)/ρ'²`, and α = atan2(R', L) with `R' = √(R_p² − y²)`
+/// and `L = √(ρ² − R_p²)`, `α̇ = (L Ṙ' − R' L̇)/ρ'²` (`L² + R'² = ρ'²`),
+/// `Ṙ' = −y ẏ/R'`, `L̇ = ρ ρ̇ / L`. In the plane of the relative motion
+/// ẏ = 0 and this is eq. (17)'s form.
+///
+/// Errors: `side` not vertical, or the plane misses the sphere.
+pub fn vertical_tangent_rate_in(
+    geom: &PlaneDecomposition,
+    heading: f64,
+    side: Side,
+) -> Result<f64, GuidanceError> {
+    if side.plane() != Plane::Vertical {
+        return Err(GuidanceError::DegeneratePlane {
+            plane: Plane::Vertical,
+            reason: "a horizontal side was given for the vertical rate",
+        });
+    }
+    let m = super::geometry::motion_plane(&geom.los, geom.expanded_radius, heading);
+    let Some(section) = m.section_radius else {
+        return Err(GuidanceError::DegeneratePlane {
+            plane: Plane::Vertical,
+            reason: "the vertical plane of the relative motion misses R_p",
+        });
+    };
+    let v = geom.rel_velocity;
+    let (sh, ch) = heading.sin_cos();
+    // d(los)/dt = −v_rel
+    let along_dot = -(v.x * ch + v.y * sh);
+    let across_dot = -(-v.x * sh + v.y * ch);
+    let z_dot = -v.z;
+    let rho2 = m.rho * m.rho;
+    let sigma_dot = (m.along * z_dot - geom.los.z * along_dot) / rho2;
+    let rp = geom.expanded_radius;
+    let tangent = ((geom.rho - rp) * (geom.rho + rp)).sqrt();
+    let section_dot = -m.across * across_dot / section;
+    let tangent_dot = -geom.los.dot(&v) / tangent;
+    let alpha_dot = (tangent * section_dot - section * tangent_dot) / rho2;
+    Ok(sigma_dot + side.sign() * alpha_dot)
 }
 
 /// The avoidance vector of `side` (paper §2.3): θ, θ̇, η, the tangent length
@@ -192,7 +261,8 @@ pub fn avoidance_vector(
         }
         Plane::Vertical => {
             let theta_dot = avoidance_vector_rate_vertical(geom, side)?;
-            let theta = tangent_angle(geom, side).expect("vertical tangent always defined");
+            let theta = tangent_angle(geom, side)
+                .expect("vertical tangent defined in the frame the rate used");
             Ok(AvoidanceVector {
                 side,
                 theta,

@@ -173,14 +173,78 @@ pub fn vertical_cone_test(sigma2: f64, eps2: f64, flight_path: f64) -> bool {
     (flight_path - sigma2).abs() < eps2
 }
 
-/// The tangent angle θ of `side` in the decomposed geometry: σ1 ± ε1
-/// (horizontal) or σ2 ± ε2 (vertical), rad. `None` for a horizontal side when
+/// The tangent angle θ of `side` in the decomposed geometry, rad:
+/// horizontal σ1 ± ε1 (eq. 1's bounds, as a heading); vertical, the paper's
+/// σ2 ± ε2 (the tangent in the plane rOZ through the LOS) outside the
+/// sphere's footprint, and inside it (r <= R_p, see [`vertical_frame`]) σ2' ± α,
+/// the tangent inside the vertical plane of the relative motion
+/// ([`vertical_tangent_in`] at ψ_rel). `None` for a horizontal side when
 /// r <= R_p.
 pub fn tangent_angle(geom: &PlaneDecomposition, side: Side) -> Option<f64> {
     match side.plane() {
         Plane::Horizontal => geom.eps1.map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
-        Plane::Vertical => Some(geom.sigma2 + side.sign() * geom.eps2),
+        Plane::Vertical => match vertical_frame(geom) {
+            VerticalFrame::LineOfSight => Some(geom.sigma2 + side.sign() * geom.eps2),
+            VerticalFrame::RelativeMotion => vertical_tangent_in(geom, geom.rel_heading, side),
+        },
     }
+}
+
+/// The vertical plane the vertical tangent and its rate are taken in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VerticalFrame {
+    /// The paper's plane rOZ through the LOS (σ2 ± ε2, eq. 17).
+    LineOfSight,
+    /// The vertical plane that contains v_rel
+    /// ([`super::geometry::MotionPlane`]).
+    RelativeMotion,
+}
+
+/// Which vertical plane the vertical manoeuvre works in: the plane of the
+/// relative motion while the UAV is inside the sphere's footprint
+/// (r <= R_p, where the horizontal cone does not exist) of a body that does
+/// not manoeuvre; the paper's rOZ otherwise.
+///
+/// Why the switch: rOZ is spanned by Z and the LOS's horizontal part, of
+/// length r. As a vertical pass goes under or over the centre (r → 0) that
+/// plane swings (σ1 turns by up to 180° within a step, σ2 folds at ±90°),
+/// and θ = σ2 ± ε2 leaves a line that is already a tangent: every saturated
+/// step and every unfinished manoeuvre of the 100 000-encounter sweep was
+/// such a pass, at r of 0.1–30 m. The plane of the relative motion is
+/// continuous there and cuts the sphere in a circle (radius √(R_p² − y²),
+/// y <= r <= R_p), so its tangent is exact. Outside the footprint the
+/// paper's tangent is kept on purpose: off the LOS's plane it passes
+/// farther out than the exact one, and in dense traffic that margin is what
+/// keeps UAV pairs apart (the plane of motion everywhere took
+/// `sphere_1000` from 3 to 76 collisions; BENCHMARKS.md). At r = R_p the
+/// two tangents differ by the off-plane margin; θ steps by it, the rate
+/// law (PN on θ̇) does not, and on the clear side the manoeuvre holds.
+///
+/// Against another UAV rOZ is kept inside the footprint too: the exact
+/// tangent is exact only while the threat's velocity is held, and a UAV
+/// turns; with the switch for UAV pairs as well, four `sphere_1000` seed
+/// pairs (all UAV–UAV collisions at the centre) went from 5 to 16
+/// collisions (BENCHMARKS.md). A relative velocity with no horizontal part
+/// has no plane of motion: rOZ then.
+pub fn vertical_frame(geom: &PlaneDecomposition) -> VerticalFrame {
+    let inside_footprint = geom.eps1.is_none() && !geom.threat_manoeuvres;
+    let has_heading = geom.rel_horizontal_speed >= super::geometry::MIN_RELATIVE_SPEED;
+    if inside_footprint && has_heading && geom.motion_plane().section_radius.is_some() {
+        VerticalFrame::RelativeMotion
+    } else {
+        VerticalFrame::LineOfSight
+    }
+}
+
+/// The elevation (rad) of `side`'s tangent to the sphere in the vertical
+/// plane of heading `heading`: σ2' ± α of [`super::geometry::motion_plane`];
+/// `None` when that plane misses the sphere or `side` is horizontal.
+pub fn vertical_tangent_in(geom: &PlaneDecomposition, heading: f64, side: Side) -> Option<f64> {
+    if side.plane() != Plane::Vertical {
+        return None;
+    }
+    let m = super::geometry::motion_plane(&geom.los, geom.expanded_radius, heading);
+    m.half_angle.map(|a| m.sigma + side.sign() * a)
 }
 
 /// Collision check of paper §2.2 for a still or moving obstacle (relative

@@ -1,7 +1,9 @@
 //! Plane decomposition (paper §2.1): UAV and obstacle states, velocity ⇄
 //! (speed, heading ψ, flight-path angle φ), and the line-of-sight angles
 //! σ1, σ2 and cone half-angles ε1, ε2 of the horizontal plane XOY and the
-//! vertical plane rOZ.
+//! vertical plane rOZ; and the obstacle in the vertical plane of the
+//! relative motion ([`MotionPlane`]), where the vertical manoeuvre works
+//! inside an obstacle's footprint ([`super::cone::vertical_frame`]).
 //!
 //! Frame (paper, Fig. 1): right-handed, Z up; heading ψ measured in the XY
 //! plane from +X toward +Y; flight-path angle φ above the XY plane. All
@@ -96,27 +98,41 @@ impl UavState {
 }
 
 /// An obstacle's kinematic state: centre position (m) and constant velocity
-/// (m/s; zero for a still obstacle).
+/// (m/s; zero for a still obstacle), and whether the body manoeuvres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObstacleState {
     /// Centre position, m.
     pub position: Vector3<f64>,
     /// Velocity, m/s.
     pub velocity: Vector3<f64>,
+    /// The body is another UAV, which turns (to avoid, or toward its goal):
+    /// its velocity is not held. The vertical tangent then stays the paper's
+    /// (see [`super::cone::vertical_frame`]).
+    pub manoeuvres: bool,
 }
 
 impl ObstacleState {
     /// A still obstacle at `position`.
     pub fn still(position: Vector3<f64>) -> Self {
+        Self::moving(position, Vector3::zeros())
+    }
+
+    /// A moving obstacle (it does not manoeuvre).
+    pub fn moving(position: Vector3<f64>, velocity: Vector3<f64>) -> Self {
         Self {
             position,
-            velocity: Vector3::zeros(),
+            velocity,
+            manoeuvres: false,
         }
     }
 
-    /// A moving obstacle.
-    pub fn moving(position: Vector3<f64>, velocity: Vector3<f64>) -> Self {
-        Self { position, velocity }
+    /// Another UAV as a threat: its current velocity, and it manoeuvres.
+    pub fn uav(position: Vector3<f64>, velocity: Vector3<f64>) -> Self {
+        Self {
+            position,
+            velocity,
+            manoeuvres: true,
+        }
     }
 }
 
@@ -202,12 +218,81 @@ pub struct PlaneDecomposition {
     /// φ_rel: flight-path angle of the relative velocity, rad (0 when it is
     /// zero).
     pub rel_flight_path: f64,
+    /// The threat manoeuvres ([`ObstacleState::manoeuvres`]).
+    pub threat_manoeuvres: bool,
 }
 
 impl PlaneDecomposition {
     /// True when the relative velocity is zero (below [`MIN_RELATIVE_SPEED`]).
     pub fn relative_velocity_is_zero(&self) -> bool {
         self.rel_speed < MIN_RELATIVE_SPEED
+    }
+}
+
+/// The obstacle seen in a vertical plane of the relative motion: the plane
+/// through the UAV that contains Z and the horizontal direction of heading
+/// `heading` (for the vertical manoeuvre, ψ_rel: the plane its turns keep
+/// v_rel in). The guidance uses it inside the footprint of a body that does
+/// not manoeuvre ([`super::cone::vertical_frame`]).
+///
+/// Why not the paper's plane rOZ (through the LOS) there: the paper's vertical
+/// tangent θ = σ2 ± ε2 is the tangent in rOZ, exact only while v_rel lies in
+/// rOZ (ψ_rel = σ1). Otherwise v_rel is compared with a tangent of a plane
+/// it does not move in, and near the pass that plane swings: when the UAV
+/// passes under or over the centre (r → 0) σ1 turns by up to 180° within a
+/// step and σ2, folded into [−90°, 90°], jumps; the long sweep found every
+/// saturated step and every slow convergence of the vertical law there. In
+/// the plane of motion the problem is exactly planar, as it is in the
+/// horizontal plane: the sphere cuts the plane in a circle of radius
+/// `R' = √(R_p² − y²)` (y the LOS's offset across the plane), and a
+/// direction in the plane misses the sphere exactly when it misses that
+/// circle. Where ψ_rel = σ1 (y = 0) every quantity equals the paper's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MotionPlane {
+    /// LOS component along the plane's horizontal axis, m (signed: negative
+    /// once the centre is behind).
+    pub along: f64,
+    /// LOS component across the plane (horizontal, to the left), m.
+    pub across: f64,
+    /// σ2' = atan2(z, along): the LOS's elevation in the plane, rad,
+    /// (−π, π] (continuous through the zenith, where σ2 folds).
+    pub sigma: f64,
+    /// ρ' = √(along² + z²): the in-plane distance to the section's centre, m.
+    pub rho: f64,
+    /// R' = √(R_p² − across²): radius of the sphere's section, m; `None`
+    /// when the plane misses the sphere (every direction in it is clear).
+    pub section_radius: Option<f64>,
+    /// α = asin(R'/ρ') = atan2(R', L), L = √(ρ² − R_p²) the tangent length:
+    /// the section's half-angle, rad; `None` with `section_radius`.
+    pub half_angle: Option<f64>,
+}
+
+/// The LOS `los` (m) of a sphere of radius `expanded_radius` (m, < |los|) in
+/// the vertical plane of heading `heading` (rad); see [`MotionPlane`].
+pub fn motion_plane(los: &Vector3<f64>, expanded_radius: f64, heading: f64) -> MotionPlane {
+    let (sh, ch) = heading.sin_cos();
+    let along = los.x * ch + los.y * sh;
+    let across = -los.x * sh + los.y * ch;
+    let rho = along.hypot(los.z);
+    let rp = expanded_radius;
+    let section_radius = (across.abs() < rp).then(|| ((rp - across) * (rp + across)).sqrt());
+    let rho3 = los.norm();
+    let tangent = ((rho3 - rp) * (rho3 + rp)).max(0.0).sqrt();
+    MotionPlane {
+        along,
+        across,
+        sigma: los.z.atan2(along),
+        rho,
+        section_radius,
+        half_angle: section_radius.map(|rs| rs.atan2(tangent)),
+    }
+}
+
+impl PlaneDecomposition {
+    /// The obstacle in the vertical plane of the relative motion (heading
+    /// ψ_rel): the plane of the vertical manoeuvre.
+    pub fn motion_plane(&self) -> MotionPlane {
+        motion_plane(&self.los, self.expanded_radius, self.rel_heading)
     }
 }
 
@@ -273,6 +358,7 @@ pub fn plane_decomposition(
         rel_horizontal_speed,
         rel_heading,
         rel_flight_path,
+        threat_manoeuvres: obstacle.manoeuvres,
     })
 }
 

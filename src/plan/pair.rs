@@ -82,7 +82,7 @@ pub fn pair_side(
         (theirs, mine)
     };
     let canonical = UavState::from_velocity(a.0, a.1)
-        .and_then(|s| plane_decomposition(&s, &ObstacleState::moving(b.0, b.1), rp))
+        .and_then(|s| plane_decomposition(&s, &ObstacleState::uav(b.0, b.1), rp))
         .and_then(|g| collision_cone_check(&g, horizon));
     let (lo, hi) = if lower {
         (own.id, other.id())
@@ -197,7 +197,7 @@ mod tests {
     }
 
     fn check_against(own: &Own, other: &PlainBody) -> ConeCheck {
-        let obstacle = ObstacleState::moving(other.position, other.velocity);
+        let obstacle = ObstacleState::uav(other.position, other.velocity);
         let g = plane_decomposition(&own.state, &obstacle, 10.0).unwrap();
         collision_cone_check(&g, 1000.0).unwrap()
     }

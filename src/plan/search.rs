@@ -333,7 +333,11 @@ mod tests {
             .enumerate()
             .filter_map(|(index, b)| {
                 let rp = (b.radius + own.radius) * CFG.inflate();
-                let obstacle = ObstacleState::moving(b.position, b.velocity);
+                let obstacle = if b.is_uav {
+                    ObstacleState::uav(b.position, b.velocity)
+                } else {
+                    ObstacleState::moving(b.position, b.velocity)
+                };
                 let geom = plane_decomposition(&own.state, &obstacle, rp).ok()?;
                 let check = collision_cone_check(&geom, CFG.horizon).ok()?;
                 check.collision_predicted.then(|| Threat {

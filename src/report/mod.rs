@@ -540,7 +540,7 @@ pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
     for (n, b) in &scene.uavs {
         bodies.push((
             n.clone(),
-            ObstacleState::moving(to_na(b.motion.position), to_na(b.flight.velocity())),
+            ObstacleState::uav(to_na(b.motion.position), to_na(b.flight.velocity())),
             b.uav.radius,
         ));
     }

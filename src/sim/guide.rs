@@ -396,7 +396,11 @@ fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
 }
 
 fn obstacle_of(n: &Neighbor) -> ObstacleState {
-    ObstacleState::moving(to_na(n.position), to_na(n.velocity))
+    if n.is_uav {
+        ObstacleState::uav(to_na(n.position), to_na(n.velocity))
+    } else {
+        ObstacleState::moving(to_na(n.position), to_na(n.velocity))
+    }
 }
 
 /// The guidance of one UAV for one step (see the module documentation):
