@@ -12,17 +12,27 @@
 //!   sin η), so the UAV follows the tangent line to the tangent point.
 //! * [`ManeuverStatus::Clear`] — and, with `Tracking`, no command at all —
 //!   once the straight line of the relative velocity already misses R_p
-//!   ([`straight_line_clears`]): in the vertical plane as soon as that holds,
-//!   in the horizontal plane only when the relative velocity is also on or
-//!   beyond the tangent. For a still or constant-velocity obstacle a
-//!   straight line that misses keeps missing, so holding course is safe.
+//!   ([`straight_line_clears`]): in the vertical plane as soon as that
+//!   holds, and in the horizontal plane against a body that does not
+//!   manoeuvre (an obstacle) too, on whichever side the line clears: an
+//!   obstacle on waypoints that turns away leaves the line clear on the
+//!   other side, and chasing the latched tangent would follow it (a UAV at
+//!   100 m/s, N = 2.2, turned after such an obstacle for a whole 30 s run).
+//!   Against another UAV the horizontal hold needs the relative velocity on
+//!   or beyond its own tangent: the pair agreed on sides, and a line clear on
+//!   the other side of a UAV that is turning does not stay clear. For a still
+//!   or constant-velocity obstacle a straight line that misses keeps
+//!   missing, so holding course is safe.
 //!   It is what keeps the vertical manoeuvre sane: when the UAV does not
 //!   fly in the LOS's vertical plane (ψ_rel ≠ σ1), the paper's θ = σ2 ± ε2
 //!   (eq. 11–17) is the tangent in a plane the UAV is not moving in; that
 //!   plane swings round as the UAV draws level with the obstacle, θ keeps
 //!   moving although the 3-D pass is already clear, and chasing it demands
 //!   ever larger overloads near the obstacle (found by the property tests:
-//!   saturation at 5 g with N far below N_max). In the horizontal plane the
+//!   saturation at 5 g with N far below N_max; inside an obstacle's
+//!   footprint, where that plane swings fastest, the vertical tangent is
+//!   therefore the exact one of the plane of the relative motion,
+//!   [`super::cone::vertical_frame`]). In the horizontal plane the
 //!   projected problem is exactly planar and the law converges from inside
 //!   the cone, so there this only triggers after an overshoot.
 //! * [`ManeuverStatus::Passed`] — the in-plane range rate is >= 0 (ṙ for the
@@ -180,10 +190,11 @@ pub fn maneuver_step(
             command: None,
         });
     }
-    // The straight line already misses (horizontal: and the velocity is on
-    // or beyond the tangent): nothing left to steer. See the module docs.
+    // The straight line already misses (horizontal, against another UAV:
+    // and the velocity is on or beyond the tangent): nothing left to steer.
+    // See the module docs.
     let outside = side.sign() * av.eta <= cfg.convergence_tolerance;
-    let may_hold = outside || side.plane() == Plane::Vertical;
+    let may_hold = outside || side.plane() == Plane::Vertical || !geom.threat_manoeuvres;
     if may_hold && straight_line_clears(geom, side.plane()) {
         return Ok(ManeuverStep {
             status: if converged {
