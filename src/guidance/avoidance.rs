@@ -2,11 +2,11 @@
 //! horizontal plane (eq. 10) and the vertical plane (eq. 17 corrected, with
 //! ρ̇ from eq. 18 corrected / eq. 22), for still and moving obstacles.
 //!
-//! The vertical plane is the paper's plane rOZ through the LOS while the UAV
-//! is outside the sphere's footprint (r > R_p), and the vertical plane of the
-//! relative motion inside it, where rOZ swings through the pass under or
-//! over the centre ([`super::cone::vertical_frame`] says why). The two
-//! coincide when ψ_rel = σ1, the paper's setting.
+//! The vertical plane is the paper's plane rOZ through the LOS, except inside
+//! the footprint of an obstacle, where rOZ swings through the pass under or
+//! over the centre and the vertical plane of the relative motion is used
+//! ([`super::cone::vertical_frame`] has the rule and why). The two coincide
+//! when ψ_rel = σ1, the paper's setting.
 //!
 //! All rates are exact time derivatives of the decomposed geometry under the
 //! current relative velocity (the obstacle's velocity held constant). They
@@ -30,7 +30,8 @@ pub struct AvoidanceVector {
     /// θ, rad: the tangent's heading (horizontal) or flight-path angle
     /// (vertical).
     pub theta: f64,
-    /// θ̇, rad/s (eq. 10, or eq. 17 corrected in the plane of motion).
+    /// θ̇, rad/s (eq. 10, or eq. 17 corrected in the plane
+    /// [`super::cone::vertical_frame`] picks).
     pub theta_dot: f64,
     /// η = θ − ψ_rel (wrapped) or θ − φ_rel, rad: the angle the relative
     /// velocity still has to turn. Its sign says which way.
@@ -145,8 +146,8 @@ pub fn avoidance_vector_rate_horizontal(
 /// Evaluated as `σ̇2 ± ε̇2`, `ε̇2 = −ρ̇ R_p / (ρ sqrt(ρ² − R_p²))`, free of the
 /// `1/cos σ2` factor.
 ///
-/// The guidance steers on it outside the sphere's footprint
-/// ([`avoidance_vector_rate_vertical`]).
+/// The guidance steers on it wherever [`super::cone::vertical_frame`] keeps
+/// rOZ ([`avoidance_vector_rate_vertical`]).
 ///
 /// Errors: `side` not vertical, or r = 0.
 pub fn paper_vertical_rate(geom: &PlaneDecomposition, side: Side) -> Result<f64, GuidanceError> {
@@ -164,11 +165,11 @@ pub fn paper_vertical_rate(geom: &PlaneDecomposition, side: Side) -> Result<f64,
 }
 
 /// θ̇ of the vertical avoidance vector, rad/s, in the plane
-/// [`super::cone::vertical_frame`] picks: outside the sphere's footprint the
-/// paper's eq. (17) corrected ([`paper_vertical_rate`]); inside it the same
-/// law in the vertical plane of the relative motion
-/// ([`vertical_tangent_rate_in`] at ψ_rel: `σ̇2' ± α̇`,
-/// `α̇ = −ρ̇' R' / (ρ' √(ρ'² − R'²))`), equal to the paper's when ψ_rel = σ1.
+/// [`super::cone::vertical_frame`] picks: in rOZ the paper's eq. (17)
+/// corrected ([`paper_vertical_rate`]); in the vertical plane of the relative
+/// motion the same law there ([`vertical_tangent_rate_in`] at ψ_rel:
+/// `σ̇2' ± α̇`, `α̇ = −ρ̇' R' / (ρ' √(ρ'² − R'²))`), equal to the paper's when
+/// ψ_rel = σ1.
 ///
 /// Errors: `side` not vertical.
 pub fn avoidance_vector_rate_vertical(

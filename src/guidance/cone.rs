@@ -174,12 +174,11 @@ pub fn vertical_cone_test(sigma2: f64, eps2: f64, flight_path: f64) -> bool {
 }
 
 /// The tangent angle θ of `side` in the decomposed geometry, rad:
-/// horizontal σ1 ± ε1 (eq. 1's bounds, as a heading); vertical, the paper's
-/// σ2 ± ε2 (the tangent in the plane rOZ through the LOS) outside the
-/// sphere's footprint, and inside it (r <= R_p, see [`vertical_frame`]) σ2' ± α,
-/// the tangent inside the vertical plane of the relative motion
-/// ([`vertical_tangent_in`] at ψ_rel). `None` for a horizontal side when
-/// r <= R_p.
+/// horizontal σ1 ± ε1 (eq. 1's bounds, as a heading); vertical, in the
+/// plane [`vertical_frame`] picks: the paper's σ2 ± ε2 (the tangent in the
+/// plane rOZ through the LOS), or σ2' ± α, the tangent inside the vertical
+/// plane of the relative motion ([`vertical_tangent_in`] at ψ_rel). `None`
+/// for a horizontal side when r <= R_p.
 pub fn tangent_angle(geom: &PlaneDecomposition, side: Side) -> Option<f64> {
     match side.plane() {
         Plane::Horizontal => geom.eps1.map(|e| wrap_angle(geom.sigma1 + side.sign() * e)),
@@ -215,21 +214,28 @@ pub enum VerticalFrame {
 /// y <= r <= R_p), so its tangent is exact. Outside the footprint the
 /// paper's tangent is kept on purpose: off the LOS's plane it passes
 /// farther out than the exact one, and in dense traffic that margin is what
-/// keeps UAV pairs apart (the plane of motion everywhere took
-/// `sphere_1000` from 3 to 76 collisions; BENCHMARKS.md). At r = R_p the
+/// keeps UAV pairs apart (BENCHMARKS.md, "The long sweep's exceptions"). At
+/// r = R_p the
 /// two tangents differ by the off-plane margin; θ steps by it, the rate
 /// law (PN on θ̇) does not, and on the clear side the manoeuvre holds.
 ///
 /// Against another UAV rOZ is kept inside the footprint too: the exact
 /// tangent is exact only while the threat's velocity is held, and a UAV
-/// turns; with the switch for UAV pairs as well, four `sphere_1000` seed
-/// pairs (all UAV–UAV collisions at the centre) went from 5 to 16
-/// collisions (BENCHMARKS.md). A relative velocity with no horizontal part
-/// has no plane of motion: rOZ then.
+/// turns; the switch for UAV pairs as well cost the dense sphere scenes
+/// collisions (BENCHMARKS.md, "The exact vertical tangent inside an
+/// obstacle's footprint"). A relative velocity with no horizontal part has
+/// no plane of motion: rOZ then.
 pub fn vertical_frame(geom: &PlaneDecomposition) -> VerticalFrame {
-    let inside_footprint = geom.eps1.is_none() && !geom.threat_manoeuvres;
+    let inside_footprint = geom.eps1.is_none();
     let has_heading = geom.rel_horizontal_speed >= super::geometry::MIN_RELATIVE_SPEED;
-    if inside_footprint && has_heading && geom.motion_plane().section_radius.is_some() {
+    // |across| <= r <= R_p inside the footprint, so the plane of motion cuts
+    // the sphere but for the edge |across| = r = R_p: checked, since the
+    // tangent there would be undefined
+    if !geom.threat_manoeuvres
+        && inside_footprint
+        && has_heading
+        && geom.motion_plane().section_radius.is_some()
+    {
         VerticalFrame::RelativeMotion
     } else {
         VerticalFrame::LineOfSight

@@ -333,10 +333,10 @@ mod tests {
             .enumerate()
             .filter_map(|(index, b)| {
                 let rp = (b.radius + own.radius) * CFG.inflate();
-                let obstacle = if b.is_uav {
-                    ObstacleState::uav(b.position, b.velocity)
-                } else {
-                    ObstacleState::moving(b.position, b.velocity)
+                let obstacle = ObstacleState {
+                    position: b.position,
+                    velocity: b.velocity,
+                    manoeuvres: b.is_uav,
                 };
                 let geom = plane_decomposition(&own.state, &obstacle, rp).ok()?;
                 let check = collision_cone_check(&geom, CFG.horizon).ok()?;

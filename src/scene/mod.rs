@@ -209,7 +209,7 @@ pub const MAX_WAYPOINTS: usize = 10_000;
 #[serde(deny_unknown_fields)]
 pub enum GeneratorSpec {
     /// Two perpendicular flows crossing a square with wandering obstacles
-    /// ([`CrossingFlows`]).
+    /// ([`CrossingFlows`](crate::sim::scenarios::CrossingFlows)).
     CrossingFlows {
         /// UAVs.
         uavs: usize,

@@ -396,10 +396,10 @@ fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
 }
 
 fn obstacle_of(n: &Neighbor) -> ObstacleState {
-    if n.is_uav {
-        ObstacleState::uav(to_na(n.position), to_na(n.velocity))
-    } else {
-        ObstacleState::moving(to_na(n.position), to_na(n.velocity))
+    ObstacleState {
+        position: to_na(n.position),
+        velocity: to_na(n.velocity),
+        manoeuvres: n.is_uav,
     }
 }
 
