@@ -155,6 +155,18 @@ fn values_that_overflow_in_flight_are_refused_by_field() {
             UAV.replace("speed_mps: 50", "speed_mps: 20000"),
             "speed_mps",
         ),
+        // positive but tiny: the turn rates (acceleration over speed)
+        // overflowed, a NaN position after one step (found by the fuzzer)
+        (
+            "",
+            UAV.replace("speed_mps: 50", "speed_mps: 1e-320"),
+            "speed_mps",
+        ),
+        (
+            "",
+            UAV.replace("speed_mps: 50", "speed_mps: 0.0009"),
+            "speed_mps",
+        ),
         ("gravity_mps2: 1e308,", UAV.to_string(), "gravity_mps2"),
         ("gravity_mps2: 0,", UAV.to_string(), "gravity_mps2"),
         (

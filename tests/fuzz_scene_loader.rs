@@ -8,13 +8,16 @@
 //! and finite states. And the CLI's arguments: random command lines end
 //! with exit code 0, 1 or 2, never a panic or a hang.
 //!
-//! 10 000 cases in CI; more with `PN_AVOID_FUZZ_CASES=100000 cargo test
-//! --release --test fuzz_scene_loader`.
+//! 10 000 cases in CI, from a fixed seed so that CI is reproducible; to
+//! explore, more cases from other seeds: `PN_AVOID_FUZZ_CASES=100000
+//! PN_AVOID_FUZZ_SEED=random cargo test --release --test fuzz_scene_loader`
+//! (or a number for `PN_AVOID_FUZZ_SEED`). A failure prints the mutated
+//! case, which reproduces it whatever the seed.
 
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use proptest::test_runner::{Config, RngSeed, TestCaseError, TestRunner};
 
 #[derive(Debug, Clone)]
 enum Mutation {
@@ -118,6 +121,15 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
     b
 }
 
+/// The cases' seed: fixed unless `PN_AVOID_FUZZ_SEED` says otherwise.
+fn fuzz_seed() -> RngSeed {
+    match std::env::var("PN_AVOID_FUZZ_SEED").as_deref() {
+        Ok("random") => RngSeed::Random,
+        Ok(n) => RngSeed::Fixed(n.parse().expect("PN_AVOID_FUZZ_SEED: a number or `random`")),
+        Err(_) => RngSeed::Fixed(20_261_217),
+    }
+}
+
 fn peak_rss_kib() -> u64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -146,6 +158,7 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
     let mut runner = TestRunner::new(Config {
         cases,
         failure_persistence: None,
+        rng_seed: fuzz_seed(),
         ..Config::default()
     });
     let n = originals.len();
@@ -318,6 +331,7 @@ fn random_command_lines_never_panic() {
     let mut runner = TestRunner::new(Config {
         cases: 150,
         failure_persistence: None,
+        rng_seed: fuzz_seed(),
         ..Config::default()
     });
     let n = words.len();

@@ -1,8 +1,8 @@
 //! Numeric edge cases through the plugin, each with a defined outcome and
 //! no NaN anywhere in the state: a UAV exactly on the line of sight, zero
 //! relative velocity (an obstacle, and another UAV, matching the UAV's
-//! velocity), two coincident UAVs, flight-path angles of ±90°, and an
-//! obstacle spawned inside R_p.
+//! velocity), two coincident UAVs, flight-path angles of ±90°, an
+//! obstacle spawned inside R_p, and the slowest UAV the plugin accepts.
 
 use bevy_ecs::prelude::*;
 use glam::DVec3;
@@ -192,4 +192,78 @@ fn obstacle_spawned_inside_rp_is_reported() {
     assert!(o.inside_events > 0);
     assert!(o.sides.is_empty(), "{:?}", o.sides);
     assert_eq!(o.collisions, 1);
+}
+
+#[test]
+fn the_slowest_uav_flies_and_a_slower_one_is_refused() {
+    // a speed that is positive but tiny overflowed the turn rates
+    // (acceleration over speed): `1e-320 m/s` gave a NaN position in the
+    // first step (found by the scene fuzzer). The floor is
+    // `limits::MIN_UAV_SPEED`; at it a UAV met head-on is steered with
+    // finite states (`run` asserts them every step), below it is refused.
+    let floor = pn_avoid::sim::limits::MIN_UAV_SPEED;
+    let o = run(
+        vec![
+            (DVec3::ZERO, flight(floor, 0.0, 0.0), 5.0),
+            (DVec3::new(2000.0, 0.0, 0.0), flight(100.0, 180.0, 0.0), 5.0),
+        ],
+        vec![],
+        1500,
+    );
+    // it was steered (turn rates of 10⁴ rad/s and more) past the pass
+    assert!(!o.sides.is_empty() && o.min_distance < 2000.0);
+    assert_eq!(o.errors, 0);
+    for speed in [1e-320, 0.999 * floor] {
+        let mut world = World::new();
+        let mut schedule = Schedule::default();
+        install(&mut world, &mut schedule, SimConfig::default()).unwrap();
+        let u = world
+            .spawn(UavBundle::new(
+                Uav::new(5.0, 5.0),
+                DVec3::ZERO,
+                flight(speed, 0.0, 0.0),
+            ))
+            .id();
+        schedule.run(&mut world);
+        let log = world.resource::<SimLog>();
+        assert!(
+            log.events.iter().any(|e| e.entity == u
+                && matches!(
+                    e.kind,
+                    SimEventKind::Rejected(SimError::Invalid {
+                        what: "UAV speed",
+                        ..
+                    })
+                )),
+            "{speed} m/s: {:?}",
+            log.events
+        );
+    }
+    // a speed limit below the floor is refused too: the actuation clamps
+    // the speed to it
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    install(&mut world, &mut schedule, SimConfig::default()).unwrap();
+    let u = world
+        .spawn(UavBundle::new(
+            Uav::new(5.0, 5.0).with_speed_limits(f64::MIN_POSITIVE, 200.0),
+            DVec3::ZERO,
+            flight(50.0, 0.0, 0.0),
+        ))
+        .id();
+    schedule.run(&mut world);
+    assert!(
+        world
+            .resource::<SimLog>()
+            .events
+            .iter()
+            .any(|e| e.entity == u
+                && matches!(
+                    e.kind,
+                    SimEventKind::Rejected(SimError::Invalid {
+                        what: "UAV min_speed",
+                        ..
+                    })
+                ))
+    );
 }

@@ -9,7 +9,9 @@ use super::{
     AntipodalSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_NAME_BYTES, MAX_STEPS, MAX_WAYPOINTS,
     Scene, SceneError, SceneFile,
 };
-use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
+use crate::sim::limits::{
+    MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED, MIN_UAV_SPEED,
+};
 use crate::sim::scenarios::{
     Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
 };
@@ -44,6 +46,19 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 entity,
                 field,
                 format!("must be a finite number in (0, {max}], got {v:?}"),
+            ))
+        }
+    };
+    // a UAV's speed: in [MIN_UAV_SPEED, MAX_SPEED] (its turn rates divide
+    // by it)
+    let uav_speed = |entity: &str, v: f64| {
+        if v.is_finite() && (MIN_UAV_SPEED..=MAX_SPEED).contains(&v) {
+            Ok(v)
+        } else {
+            Err(bad(
+                entity,
+                "speed_mps",
+                format!("must be a finite number in [{MIN_UAV_SPEED}, {MAX_SPEED}], got {v:?}"),
             ))
         }
     };
@@ -238,7 +253,7 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             return Err(bad(&u.name, "name", "duplicate name".into()));
         }
         let p = finite3(&u.name, "position_m", u.position_m)?;
-        let speed = bounded(&u.name, "speed_mps", u.speed_mps, MAX_SPEED)?;
+        let speed = uav_speed(&u.name, u.speed_mps)?;
         if !u.heading_deg.is_finite() {
             return Err(bad(
                 &u.name,
@@ -287,7 +302,7 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         let who = format!("generators[{k}]");
         let fleet = |speed: f64, radius: Option<f64>| -> Result<Fleet, SceneError> {
             Ok(Fleet {
-                speed: bounded(&who, "speed_mps", speed, MAX_SPEED)?,
+                speed: uav_speed(&who, speed)?,
                 uav_radius: match radius {
                     Some(r) => bounded(&who, "uav_radius_m", r, MAX_COORDINATE)?,
                     None => Fleet::default().uav_radius,
@@ -317,7 +332,7 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                 obstacles: *m,
                 seed: *seed,
                 block: bounded(&who, "block_m", *block_m, MAX_COORDINATE)?,
-                speed: bounded(&who, "speed_mps", *speed_mps, MAX_SPEED)?,
+                speed: uav_speed(&who, *speed_mps)?,
                 max_overload: default_overload,
                 gain: gain_of(&who, None)?,
                 ..CrossingFlows::default()

@@ -20,7 +20,8 @@ pub struct Uav {
     pub gain: GainPolicy,
     /// Goal waypoint, m; `None`: hold course after each manoeuvre.
     pub goal: Option<DVec3>,
-    /// Lowest allowed speed, m/s.
+    /// Lowest allowed speed, m/s: at least (and by default)
+    /// [`super::limits::MIN_UAV_SPEED`].
     pub min_speed: f64,
     /// Highest allowed speed, m/s.
     pub max_speed: f64,
@@ -32,14 +33,15 @@ pub struct Uav {
 
 impl Uav {
     /// A UAV of radius `radius` (m) and maximum overload `max_overload` (g),
-    /// the default gain policy, no goal and no speed limits beyond (0, ∞).
+    /// the default gain policy, no goal and no speed limits beyond
+    /// [`super::limits::MIN_UAV_SPEED`] and ∞.
     pub fn new(radius: f64, max_overload: f64) -> Self {
         Self {
             radius,
             max_overload,
             gain: GainPolicy::default(),
             goal: None,
-            min_speed: f64::MIN_POSITIVE,
+            min_speed: super::limits::MIN_UAV_SPEED,
             max_speed: f64::INFINITY,
             avoids: true,
         }

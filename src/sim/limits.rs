@@ -7,6 +7,15 @@
 /// The largest speed of a UAV or an obstacle, m/s (Mach 29 at sea level).
 pub const MAX_SPEED: f64 = 10_000.0;
 
+/// The smallest speed of a UAV, m/s (a millimetre a second), and the
+/// default of [`crate::sim::Uav::min_speed`]: the turn rates are the
+/// acceleration over the speed (`ψ̇ = a·ê_ψ / (v cos φ)`), so a speed that
+/// is positive but tiny overflows them (`speed_mps: 1e-320` gave an
+/// infinite heading rate, then a NaN position, in the first step). Above
+/// this, with at most [`MAX_OVERLOAD_G`] × [`MAX_GRAVITY`], the rates stay
+/// finite. Obstacles do not turn by a rate and need only a speed > 0.
+pub const MIN_UAV_SPEED: f64 = 1e-3;
+
 /// The largest speed limit a UAV may carry, m/s: generators give their
 /// UAVs 1.5 × their speed.
 pub const MAX_SPEED_LIMIT: f64 = 2.0 * MAX_SPEED;

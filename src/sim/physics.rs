@@ -10,7 +10,7 @@ use rapier3d_f64::prelude::*;
 use super::components::{
     Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
-use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT};
+use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT, MIN_UAV_SPEED};
 use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
 
 /// Bit 64 of a collider's `user_data` marks a UAV; the low 64 bits are the
@@ -176,8 +176,8 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
     super::check(
         "UAV speed",
         f.speed,
-        f.speed > 0.0 && f.speed <= MAX_SPEED,
-        "in (0, 10000] m/s",
+        (MIN_UAV_SPEED..=MAX_SPEED).contains(&f.speed),
+        "in [0.001, 10000] m/s",
     )?;
     super::check("UAV heading", f.heading, true, "finite")?;
     super::check(
@@ -189,8 +189,8 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
     super::check(
         "UAV min_speed",
         uav.min_speed,
-        uav.min_speed > 0.0,
-        "> 0 m/s",
+        uav.min_speed >= MIN_UAV_SPEED,
+        ">= 0.001 m/s",
     )?;
     // infinite: no limit (the default)
     if uav.max_speed.is_nan()

@@ -5,6 +5,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec3;
 
 use super::components::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
+use super::limits::MIN_UAV_SPEED;
 
 /// A small, fast, seeded generator (SplitMix64): the same seed gives the same
 /// scene on every platform.
@@ -90,6 +91,16 @@ impl Default for CrossingFlows {
 pub const SPAWN_GAP: f64 = 10.0;
 
 impl CrossingFlows {
+    /// What its UAVs share.
+    fn fleet(&self) -> Fleet {
+        Fleet {
+            speed: self.speed,
+            uav_radius: self.uav_radius,
+            max_overload: self.max_overload,
+            gain: self.gain,
+        }
+    }
+
     /// Spawns the scene; returns the UAV entities. UAVs sit on jittered
     /// grids outside the crossing square; obstacles inside it, at least
     /// [`SPAWN_GAP`] apart and from the square's edge.
@@ -161,10 +172,7 @@ impl CrossingFlows {
                         DVec3::new(across, along + 2.0 * b + b / 2.0, z),
                     )
                 };
-                let uav = Uav::new(self.uav_radius, self.max_overload)
-                    .with_gain(self.gain)
-                    .with_goal(goal)
-                    .with_speed_limits(0.5 * self.speed, 1.5 * self.speed);
+                let uav = self.fleet().uav(goal);
                 let flight = Flight {
                     speed: self.speed,
                     heading,
@@ -221,7 +229,16 @@ impl Default for Fleet {
 }
 
 impl Fleet {
-    /// A UAV at `p` flying straight at `goal` (speed limits 0.5–1.5 × speed).
+    /// A UAV of this fleet flying to `goal`, with speed limits 0.5–1.5 ×
+    /// its speed (the lower one at least [`MIN_UAV_SPEED`]).
+    fn uav(&self, goal: DVec3) -> Uav {
+        Uav::new(self.uav_radius, self.max_overload)
+            .with_gain(self.gain)
+            .with_goal(goal)
+            .with_speed_limits((0.5 * self.speed).max(MIN_UAV_SPEED), 1.5 * self.speed)
+    }
+
+    /// A UAV at `p` flying straight at `goal`.
     fn uav_to(&self, p: DVec3, goal: DVec3) -> UavBundle {
         let d = goal - p;
         let horizontal = d.x.hypot(d.y);
@@ -234,11 +251,7 @@ impl Fleet {
             },
             flight_path: d.z.atan2(horizontal),
         };
-        let uav = Uav::new(self.uav_radius, self.max_overload)
-            .with_gain(self.gain)
-            .with_goal(goal)
-            .with_speed_limits(0.5 * self.speed, 1.5 * self.speed);
-        UavBundle::new(uav, p, flight)
+        UavBundle::new(self.uav(goal), p, flight)
     }
 }
 

@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::report;
 use crate::scene::Scene;
+use crate::sim::limits::{MAX_SPEED, MIN_UAV_SPEED};
 use crate::sim::scenarios::SplitMix64;
 use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
 
@@ -107,7 +108,7 @@ impl SweepSpec {
     /// Validates the ranges.
     pub fn validate(&self) -> Result<Sweep, SpecError> {
         let deg = |r: (f64, f64)| (r.0.to_radians(), r.1.to_radians());
-        let speed = range("speed_mps", self.speed_mps, f64::MIN_POSITIVE, 1e5)?;
+        let speed = range("speed_mps", self.speed_mps, MIN_UAV_SPEED, MAX_SPEED)?;
         let heading = deg(range("heading_deg", self.heading_deg, -1e6, 1e6)?);
         let flight_path = deg(range("flight_path_deg", self.flight_path_deg, -90.0, 90.0)?);
         let distance = range("distance_m", self.distance_m, f64::MIN_POSITIVE, 1e8)?;
@@ -135,7 +136,7 @@ impl SweepSpec {
             "obstacle_speed_mps",
             self.obstacle_speed_mps.unwrap_or((0.0, 0.0)),
             0.0,
-            1e5,
+            MAX_SPEED,
         )?;
         let obstacle_elevation = deg(range(
             "obstacle_elevation_deg",
