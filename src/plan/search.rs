@@ -188,11 +188,21 @@ pub fn plan_maneuver<B: Body>(
         let Some(v) = target_velocity(&t.geom, &t.check, o.side, body) else {
             continue;
         };
-        let first_conflict = all
-            .iter()
-            .filter(|n| n.id() != body.id())
-            .filter_map(|n| conflict_time(own, &v, n, inflate, cfg.horizon))
-            .fold(f64::INFINITY, f64::min);
+        // its first conflict, or any time at or before the class's latest
+        // so far: such a candidate can no longer be chosen (the latest
+        // must come strictly later), so the scan stops there — the choice
+        // is the full scan's, at a fraction of its cost where every
+        // candidate conflicts (the sphere's centre)
+        let beaten = latest[class].map_or(f64::NEG_INFINITY, |l| l.0);
+        let mut first_conflict = f64::INFINITY;
+        for n in all.iter().filter(|n| n.id() != body.id()) {
+            if let Some(t) = conflict_time(own, &v, n, inflate, cfg.horizon) {
+                first_conflict = first_conflict.min(t);
+                if first_conflict <= beaten {
+                    break;
+                }
+            }
+        }
         if first_conflict == f64::INFINITY {
             if class == 0 {
                 return Some((k, o.side));
