@@ -202,24 +202,76 @@ pub fn min_gain_for_time_budget(
     rel_speed: f64,
     epsilon: f64,
 ) -> Result<MinGain, GuidanceError> {
+    let from_time = min_gain_search(t_budget, eta0, r0, rel_speed, epsilon)?.root(|_, _| false);
+    Ok(MinGain {
+        from_time,
+        n_min: from_time.max(GAIN_LOWER_BOUND),
+        time_binding: from_time > GAIN_LOWER_BOUND,
+    })
+}
+
+/// The root search of [`min_gain_for_time_budget`], set up: its inputs
+/// checked and its bracket found.
+enum MinGainSearch<T: Fn(f64) -> f64> {
+    /// Every N > 1 meets the budget: the root is 1.
+    Any,
+    /// Bisection on ln(N − 1) over `[lo, hi]`, for `t(N) = budget`.
+    Bisect { t: T, budget: f64, lo: f64, hi: f64 },
+}
+
+fn min_gain_search(
+    t_budget: f64,
+    eta0: f64,
+    r0: f64,
+    rel_speed: f64,
+    epsilon: f64,
+) -> Result<MinGainSearch<impl Fn(f64) -> f64>, GuidanceError> {
     positive("time budget", t_budget)?;
     positive("initial tangent length R(0)", r0)?;
     positive("relative speed", rel_speed)?;
     let s = check_eta0_eps(eta0, epsilon)?;
-    let t = |n: f64| eq23_unchecked(n, s, r0 / rel_speed, epsilon);
+    let t = move |n: f64| eq23_unchecked(n, s, r0 / rel_speed, epsilon);
     let slowest = r0 / rel_speed * (1.0 + 0.5 * s * s);
-    let from_time = if t_budget >= slowest {
-        1.0
-    } else {
-        let (mut lo, mut hi) = ((1e-12f64).ln(), (1e9f64).ln()); // ln(N − 1)
-        if t(1.0 + hi.exp()) > t_budget {
-            return Err(GuidanceError::Infeasible {
-                reason: "the time budget is shorter than any finite gain achieves",
-            });
-        }
+    if t_budget >= slowest {
+        return Ok(MinGainSearch::Any);
+    }
+    let (lo, hi) = ((1e-12f64).ln(), (1e9f64).ln()); // ln(N − 1)
+    if t(1.0 + hi.exp()) > t_budget {
+        return Err(GuidanceError::Infeasible {
+            reason: "the time budget is shorter than any finite gain achieves",
+        });
+    }
+    Ok(MinGainSearch::Bisect {
+        t,
+        budget: t_budget,
+        lo,
+        hi,
+    })
+}
+
+impl<T: Fn(f64) -> f64> MinGainSearch<T> {
+    /// The root, 1 + e^hi at the end of the bisection; or, as soon as
+    /// `settled(1 + e^lo, 1 + e^hi)` says the caller's question is
+    /// answered, the bracket's upper end there. The root always lies in
+    /// the current bracket (lo only rises, hi only falls), so a question
+    /// about where the root lies is answered exactly as the full search
+    /// would answer it.
+    fn root(self, settled: impl Fn(f64, f64) -> bool) -> f64 {
+        let Self::Bisect {
+            t,
+            budget,
+            mut lo,
+            mut hi,
+        } = self
+        else {
+            return 1.0;
+        };
         for _ in 0..200 {
+            if settled(1.0 + lo.exp(), 1.0 + hi.exp()) {
+                break;
+            }
             let mid = 0.5 * (lo + hi);
-            if t(1.0 + mid.exp()) > t_budget {
+            if t(1.0 + mid.exp()) > budget {
                 lo = mid;
             } else {
                 hi = mid;
@@ -229,12 +281,7 @@ pub fn min_gain_for_time_budget(
             }
         }
         1.0 + hi.exp()
-    };
-    Ok(MinGain {
-        from_time,
-        n_min: from_time.max(GAIN_LOWER_BOUND),
-        time_binding: from_time > GAIN_LOWER_BOUND,
-    })
+    }
 }
 
 /// N_max from the maximum overload at the initial condition (eqs. 5, 10, 26):
@@ -307,6 +354,41 @@ pub fn gain_bounds(
     })
 }
 
+/// `gain_bounds(uav, geom, av, limit, epsilon).is_ok_and(|b| b.feasible())`,
+/// exactly, without finding N_min: some N exceeds N_min and stays within
+/// N_max. The bisection for N_min stops as soon as N_max lies above its
+/// bracket (feasible) or at or below it (not), a few steps instead of about
+/// fifty; the plan search asks this of every candidate tangent
+/// (`plan::reachable`), where the full search was a fifth of the 1 000-UAV
+/// sphere's run.
+pub fn gains_feasible(
+    uav: &UavState,
+    geom: &PlaneDecomposition,
+    av: &AvoidanceVector,
+    limit: &OverloadLimit,
+    epsilon: f64,
+) -> bool {
+    let eta0 = av.eta.abs();
+    let Ok(t_max) = max_completion_time(av.tangent_length, av.rel_speed) else {
+        return false;
+    };
+    let Ok(search) = min_gain_search(t_max, eta0, av.tangent_length, av.rel_speed, epsilon) else {
+        return false;
+    };
+    let Ok(n_max) = max_gain_for_overload(uav, geom, av, limit) else {
+        return false;
+    };
+    let Some(n_max) = n_max else {
+        return true;
+    };
+    if n_max <= GAIN_LOWER_BOUND {
+        return false;
+    }
+    // N_min = max(root, 2) < n_max ⇔ root < n_max, n_max > 2 given
+    let root = search.root(|lo, hi| n_max > hi || n_max <= lo);
+    n_max > root
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -352,6 +434,72 @@ mod tests {
         // a generous budget: only the law's bound remains
         let m = min_gain_for_time_budget(10.0 * r0 / v, eta0, r0, v, eps).unwrap();
         assert_eq!((m.from_time, m.n_min, m.time_binding), (1.0, 2.0, false));
+    }
+
+    #[test]
+    fn gains_feasible_is_gain_bounds_feasible_exactly() {
+        // random encounters, every side, and overload limits put right at
+        // the boundary N_max = N_min (N_max is proportional to the limit),
+        // where an approximate test would disagree
+        use crate::guidance::geometry::{ObstacleState, plane_decomposition};
+        use crate::guidance::{Side, avoidance_vector};
+        use nalgebra::Vector3;
+        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut checked, mut feasible, mut boundary) = (0, 0, 0);
+        for _ in 0..400 {
+            let uav = UavState {
+                position: Vector3::zeros(),
+                speed: 20.0 + 400.0 * next(),
+                heading: 0.4 * (next() - 0.5),
+                flight_path: 0.6 * (next() - 0.5),
+            };
+            let d = 300.0 + 8000.0 * next();
+            let obstacle = ObstacleState::moving(
+                Vector3::new(d, d * 0.3 * (next() - 0.5), d * 0.2 * (next() - 0.5)),
+                Vector3::new(30.0 * (next() - 0.5), 30.0 * (next() - 0.5), 0.0),
+            );
+            let rp = 0.05 * d + 0.5 * d * next();
+            let Ok(geom) = plane_decomposition(&uav, &obstacle, rp) else {
+                continue;
+            };
+            for side in Side::PRIORITY {
+                let Ok(av) = avoidance_vector(&geom, side) else {
+                    continue;
+                };
+                let base = OverloadLimit::new(0.2 + 6.0 * next());
+                let mut limits = vec![base];
+                if let Ok(b) = gain_bounds(&uav, &geom, &av, &base, 1e-3)
+                    && let Some(m) = b.n_max
+                {
+                    for dx in [-1e-12, -1e-15, 0.0, 1e-15, 1e-12] {
+                        let scale = b.n_min.n_min / m * (1.0 + dx);
+                        limits.push(OverloadLimit::new(base.max_overload * scale));
+                        boundary += 1;
+                    }
+                }
+                for limit in limits {
+                    let full =
+                        gain_bounds(&uav, &geom, &av, &limit, 1e-3).is_ok_and(|b| b.feasible());
+                    assert_eq!(
+                        gains_feasible(&uav, &geom, &av, &limit, 1e-3),
+                        full,
+                        "{uav:?} {obstacle:?} {rp} {side:?} {limit:?}"
+                    );
+                    checked += 1;
+                    feasible += usize::from(full);
+                }
+            }
+        }
+        assert!(
+            checked > 2000 && feasible > 200 && feasible < checked - 200 && boundary > 400,
+            "{checked} {feasible} {boundary}"
+        );
     }
 
     #[test]

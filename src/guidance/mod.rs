@@ -32,7 +32,8 @@ pub use cone::{ConeCheck, Plane, Side, TangentOption, collision_cone_check};
 pub use error::GuidanceError;
 pub use gains::{
     DEFAULT_CONVERGENCE_TOLERANCE, GainBounds, completion_time_eq23, completion_time_exact,
-    gain_bounds, max_completion_time, max_gain_for_overload, min_gain_for_time_budget,
+    gain_bounds, gains_feasible, max_completion_time, max_gain_for_overload,
+    min_gain_for_time_budget,
 };
 pub use geometry::{
     MIN_RELATIVE_SPEED, ObstacleState, PlaneDecomposition, UavState, expanded_radius,

@@ -15,7 +15,7 @@ use super::body::{Body, Own, PlanConfig, Threat};
 use super::pair::pair_side;
 use crate::guidance::cone::{TIE_TOLERANCE, collision_predicted};
 use crate::guidance::{
-    ConeCheck, Plane, PlaneDecomposition, Side, TangentOption, avoidance_vector, gain_bounds,
+    ConeCheck, Plane, PlaneDecomposition, Side, TangentOption, avoidance_vector, gains_feasible,
 };
 
 /// The plan under way stands while its target velocity misses every other
@@ -249,17 +249,15 @@ pub fn reachable(
     // on the tangent already (the bounds are not defined there: η0 below
     // the completion threshold)
     o.change.abs() <= cfg.convergence_tolerance
-        || avoidance_vector(&threat.geom, o.side)
-            .and_then(|av| {
-                gain_bounds(
-                    &own.state,
-                    &threat.geom,
-                    &av,
-                    &own.limit,
-                    cfg.convergence_tolerance.sin(),
-                )
-            })
-            .is_ok_and(|b| b.feasible())
+        || avoidance_vector(&threat.geom, o.side).is_ok_and(|av| {
+            gains_feasible(
+                &own.state,
+                &threat.geom,
+                &av,
+                &own.limit,
+                cfg.convergence_tolerance.sin(),
+            )
+        })
 }
 
 /// The tangent for a new manoeuvre against `threat` (`threat_body`) under
