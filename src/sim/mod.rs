@@ -25,6 +25,10 @@
 //! assert!(log.events.iter().any(|e| matches!(e.kind, SimEventKind::ManeuverStarted { .. })));
 //! ```
 //!
+//! In a `bevy_app` app, `PnAvoidPlugin` (feature `app`) adds the same
+//! systems to the app's `FixedUpdate` and ties `Time<Fixed>` to the step
+//! (module `plugin`).
+//!
 //! # What runs each step, in order ([`SimSystems`])
 //!
 //! 1. `Sync`: a rapier ball collider for each newly spawned UAV and
@@ -84,6 +88,8 @@ pub mod convert;
 pub mod guide;
 pub mod limits;
 mod physics;
+#[cfg(feature = "app")]
+mod plugin;
 pub mod scenarios;
 pub mod sense;
 #[allow(unsafe_code)]
@@ -95,6 +101,8 @@ use thiserror::Error;
 
 pub use components::*;
 pub use physics::{Actuated, Physics};
+#[cfg(feature = "app")]
+pub use plugin::{PnAvoidError, PnAvoidPlugin};
 
 use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRAVITY, Side};
 
@@ -514,6 +522,13 @@ pub fn install(
     config: SimConfig,
 ) -> Result<(), SimError> {
     config.validate()?;
+    insert_resources(world, config);
+    add_systems(schedule);
+    Ok(())
+}
+
+/// The resources of [`install`], for a configuration already validated.
+fn insert_resources(world: &mut World, config: SimConfig) {
     bevy_tasks::ComputeTaskPool::get_or_init(bevy_tasks::TaskPool::default);
     world.insert_resource(Physics::new(config.dt));
     world.insert_resource(config);
@@ -521,6 +536,11 @@ pub fn install(
     world.insert_resource(SimLog::default());
     world.insert_resource(Verification::default());
     world.insert_resource(physics::Actuated::default());
+}
+
+/// The systems of [`install`], in the [`SimSystems`] sets, added to
+/// `schedule` beside whatever it already holds.
+fn add_systems(schedule: &mut Schedule) {
     schedule.configure_sets(
         (
             SimSystems::Sync,
@@ -550,7 +570,6 @@ pub fn install(
         physics::write_back.in_set(SimSystems::Writeback),
         (verify_step, record).chain().in_set(SimSystems::Record),
     ));
-    Ok(())
 }
 
 /// Moves this step's events into the log (entity order) and advances the
@@ -579,18 +598,4 @@ fn record(
     log.events[start..].sort_by_key(|e| e.entity.to_bits());
     clock.step += 1;
     clock.time = clock.step as f64 * cfg.dt;
-}
-
-/// The plugin as a `bevy_app` plugin (feature `app`): installs into the
-/// app's `FixedUpdate` schedule.
-#[cfg(feature = "app")]
-pub struct PnAvoidPlugin(pub SimConfig);
-
-#[cfg(feature = "app")]
-impl bevy_app::Plugin for PnAvoidPlugin {
-    fn build(&self, app: &mut bevy_app::App) {
-        let mut schedule = Schedule::new(bevy_app::FixedUpdate);
-        install(app.world_mut(), &mut schedule, self.0.clone()).expect("valid SimConfig");
-        app.add_schedule(schedule);
-    }
 }
