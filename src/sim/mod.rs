@@ -85,6 +85,7 @@
 
 mod components;
 pub mod convert;
+mod edits;
 pub mod guide;
 pub mod limits;
 mod physics;
@@ -375,8 +376,14 @@ pub enum SimEventKind {
     },
     /// A guidance computation failed; the UAV held course this step.
     Error(GuidanceError),
-    /// A spawned entity was rejected (no body was created for it).
+    /// A spawned entity was rejected (no body was created for it), or an
+    /// edit of a running one failed the same checks (its body left the
+    /// scene; module `edits`).
     Rejected(SimError),
+    /// A change of [`SimConfig`] that cannot take effect while running
+    /// (its `dt`, or a configuration that fails [`SimConfig::validate`])
+    /// was undone; `entity` is `Entity::PLACEHOLDER`.
+    ConfigEditRefused(SimError),
 }
 
 /// Why a manoeuvre ended ([`SimEventKind::ManeuverEnded`]).
@@ -531,6 +538,7 @@ pub fn install(
 fn insert_resources(world: &mut World, config: SimConfig) {
     bevy_tasks::ComputeTaskPool::get_or_init(bevy_tasks::TaskPool::default);
     world.insert_resource(Physics::new(config.dt));
+    world.insert_resource(edits::GoodConfig(config.clone()));
     world.insert_resource(config);
     world.insert_resource(SimClock::default());
     world.insert_resource(SimLog::default());
@@ -555,7 +563,9 @@ fn add_systems(schedule: &mut Schedule) {
     );
     schedule.add_systems((
         (
+            edits::guard_config,
             physics::remove_despawned,
+            edits::apply_body_edits,
             physics::create_bodies,
             verify_spawned,
         )

@@ -123,12 +123,38 @@ impl Physics {
         h
     }
 
-    fn remove(&mut self, entity: Entity) {
+    /// Removes an entity's body (no-op without one).
+    pub(crate) fn remove(&mut self, entity: Entity) {
         if let Some(h) = self.handles.remove(&entity) {
             self.world.remove_collider(h.collider);
             self.table[Self::slot(h.collider)] = None;
             self.centres[Self::slot(h.collider)] = DVec3::NAN;
         }
+    }
+
+    /// The radius a body is sensed and collided with (its table entry), if
+    /// it has a body.
+    pub(crate) fn radius_of(&self, entity: Entity) -> Option<f64> {
+        let h = self.handles.get(&entity)?;
+        self.table[Self::slot(h.collider)]
+            .as_ref()
+            .map(|n| n.radius)
+    }
+
+    /// A body's new radius, in its collider and its sensing entry.
+    pub(crate) fn set_radius(&mut self, entity: Entity, radius: f64) {
+        let Some(h) = self.handles.get(&entity).copied() else {
+            return;
+        };
+        if let Some(c) = self.world.colliders.get_mut(h.collider) {
+            // a zero-radius UAV still needs a collider to be sensed
+            c.set_shape(SharedShape::ball(radius.max(1e-6)));
+        }
+        if let Some(n) = self.table[Self::slot(h.collider)].as_mut() {
+            n.radius = radius;
+        }
+        // the threat schedule's certificates assumed the old radius
+        self.accel_epoch += 1;
     }
 
     /// How many times a body's velocity change exceeded the acceleration
@@ -157,7 +183,11 @@ impl Physics {
     }
 }
 
-fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(), SimError> {
+pub(super) fn validate_uav(
+    uav: &Uav,
+    flight: Option<&Flight>,
+    motion: &Motion,
+) -> Result<(), SimError> {
     let f = flight.ok_or(SimError::MissingFlight)?;
     let within = |v: DVec3| v.is_finite() && v.abs().max_element() <= MAX_COORDINATE;
     super::check("UAV radius", uav.radius, uav.radius >= 0.0, ">= 0 m")?;
@@ -235,7 +265,7 @@ fn validate_uav(uav: &Uav, flight: Option<&Flight>, motion: &Motion) -> Result<(
     }
 }
 
-fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
+pub(super) fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), SimError> {
     super::check(
         "obstacle radius",
         o.radius,
@@ -459,19 +489,32 @@ pub(crate) fn actuate_obstacles(
     mut q: Query<(&mut Obstacle, &mut Motion, &PhysicsHandle)>,
 ) {
     for (mut o, mut motion, h) in &mut q {
-        let v = obstacle_velocity(&mut o, motion.position, cfg.dt);
+        // the progress written only when it moves: `Changed<Obstacle>` then
+        // means an edit (or a waypoint passed), not every step
+        let (v, next) = path_velocity(&o, motion.position, cfg.dt);
+        if next != o.next_waypoint {
+            o.next_waypoint = next;
+        }
         let p = motion.position + v * cfg.dt;
         move_body(&mut physics, h, &mut motion, p, v);
     }
 }
 
-/// The velocity an obstacle flies with over the next step. A waypoint path
-/// aims at the next waypoint and lands on it exactly; waypoints reached are
-/// passed over.
+/// The velocity an obstacle flies with over the next step, with its path's
+/// progress advanced ([`path_velocity`]).
 fn obstacle_velocity(o: &mut Obstacle, position: DVec3, dt: f64) -> DVec3 {
+    let (v, next) = path_velocity(o, position, dt);
+    o.next_waypoint = next;
+    v
+}
+
+/// The velocity an obstacle flies with over the next step, and the index of
+/// the waypoint it then flies to. A waypoint path aims at the next waypoint
+/// and lands on it exactly; waypoints reached are passed over.
+fn path_velocity(o: &Obstacle, position: DVec3, dt: f64) -> (DVec3, usize) {
     let next = o.next_waypoint;
     match &o.path {
-        ObstaclePath::Constant(v) => *v,
+        ObstaclePath::Constant(v) => (*v, next),
         ObstaclePath::Waypoints {
             points,
             speed,
@@ -494,17 +537,15 @@ fn obstacle_velocity(o: &mut Obstacle, position: DVec3, dt: f64) -> DVec3 {
                 i += 1;
             }
             if i >= n && !*cyclic {
-                o.next_waypoint = n;
-                return DVec3::ZERO;
+                return (DVec3::ZERO, n);
             }
             let i = i % n;
-            o.next_waypoint = i;
             let d = points[i] - position;
             let dist = d.length();
             if dist <= 1e-9 {
-                return DVec3::ZERO;
+                return (DVec3::ZERO, i);
             }
-            d / dist * speed.min(dist / dt)
+            (d / dist * speed.min(dist / dt), i)
         }
     }
 }

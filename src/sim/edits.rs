@@ -1,0 +1,120 @@
+//! Edits of a running scene, applied at the start of each step (`Sync`,
+//! before anything reads them), so that the guidance, the sensing, rapier
+//! and the verifier judge the same bodies:
+//!
+//! - a changed [`Uav`] or [`Obstacle`] of a body already in the scene is
+//!   checked as at spawn; its new radius goes into its collider and its
+//!   sensing entry (before, the verifier read the new radius while the
+//!   sensing kept the old one). Every other field is read each step and
+//!   takes effect at once. An edit that fails the check removes the body
+//!   from the scene: [`SimEventKind::Rejected`], the entity marked, no
+//!   longer sensed or stepped;
+//! - removing `Uav` or `Obstacle` from an entity (without despawning it)
+//!   removes its body, as despawning does;
+//! - [`SimConfig`]: every field takes effect at the next step (the threat
+//!   schedule's certificates are voided) except `dt`, which the clock, the
+//!   rapier world and the bodies' integration share: a changed `dt` (0.70 s
+//!   became 7.50 s in one step before) and a configuration that fails
+//!   [`SimConfig::validate`] are undone, with
+//!   [`SimEventKind::ConfigEditRefused`].
+
+use bevy_ecs::prelude::*;
+
+use super::components::{Flight, Motion, Obstacle, PhysicsHandle, Uav};
+use super::physics::{Physics, Rejected, validate_obstacle, validate_uav};
+use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
+
+/// Applies the edits of bodies already in the scene.
+#[allow(clippy::type_complexity)]
+pub(crate) fn apply_body_edits(
+    mut commands: Commands,
+    mut physics: ResMut<Physics>,
+    (clock, mut log): (Res<SimClock>, ResMut<SimLog>),
+    (mut removed_uav, mut removed_obstacle): (RemovedComponents<Uav>, RemovedComponents<Obstacle>),
+    bodies: Query<(), Or<(With<Uav>, With<Obstacle>)>>,
+    uavs: Query<(Entity, &Uav, Option<&Flight>, &Motion), (Changed<Uav>, With<PhysicsHandle>)>,
+    obstacles: Query<
+        (Entity, &Obstacle, &Motion),
+        (Changed<Obstacle>, With<PhysicsHandle>, Without<Uav>),
+    >,
+) {
+    let mut leave = |entity: Entity, e: Option<SimError>, physics: &mut Physics| {
+        physics.remove(entity);
+        if let Ok(mut c) = commands.get_entity(entity) {
+            c.remove::<PhysicsHandle>();
+            if e.is_some() {
+                c.insert(Rejected);
+            }
+        }
+        if let Some(e) = e {
+            log.events.push(SimEvent {
+                step: clock.step,
+                time: clock.time,
+                entity,
+                kind: SimEventKind::Rejected(e),
+            });
+        }
+    };
+    for entity in removed_uav.read().chain(removed_obstacle.read()) {
+        // (despawned entities are handled by `remove_despawned`; an entity
+        // that is still a body of the other kind keeps its body)
+        if !bodies.contains(entity) {
+            leave(entity, None, &mut physics);
+        }
+    }
+    let resize = |entity: Entity, radius: f64, physics: &mut Physics| {
+        if physics.radius_of(entity).is_some_and(|r| r != radius) {
+            physics.set_radius(entity, radius);
+        }
+    };
+    for (entity, uav, flight, motion) in &uavs {
+        match validate_uav(uav, flight, motion) {
+            Ok(()) => resize(entity, uav.radius, &mut physics),
+            Err(e) => leave(entity, Some(e), &mut physics),
+        }
+    }
+    for (entity, obstacle, motion) in &obstacles {
+        match validate_obstacle(obstacle, motion) {
+            Ok(()) => resize(entity, obstacle.radius, &mut physics),
+            Err(e) => leave(entity, Some(e), &mut physics),
+        }
+    }
+}
+
+/// The configuration last known good: the installed one, then every
+/// accepted edit (a resource).
+#[derive(Resource, Debug, Clone)]
+pub(crate) struct GoodConfig(pub(crate) SimConfig);
+
+/// Undoes a change of [`SimConfig`] that cannot take effect while running.
+pub(crate) fn guard_config(
+    mut cfg: ResMut<SimConfig>,
+    clock: Res<SimClock>,
+    mut log: ResMut<SimLog>,
+    mut good: ResMut<GoodConfig>,
+) {
+    if !cfg.is_changed() || *cfg == good.0 {
+        return;
+    }
+    let refused = if cfg.dt != good.0.dt {
+        Some(SimError::Invalid {
+            what: "SimConfig dt (fixed once installed)",
+            value: cfg.dt,
+            expected: "the dt the plugin was installed with",
+        })
+    } else {
+        cfg.validate().err()
+    };
+    match refused {
+        None => good.0 = cfg.clone(),
+        Some(e) => {
+            *cfg = good.0.clone();
+            log.events.push(SimEvent {
+                step: clock.step,
+                time: clock.time,
+                entity: Entity::PLACEHOLDER,
+                kind: SimEventKind::ConfigEditRefused(e),
+            });
+        }
+    }
+}

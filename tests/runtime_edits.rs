@@ -1,0 +1,168 @@
+//! Edits of a running scene (`sim` module `edits`): a changed radius
+//! reaches the collider and the sensing, so guidance and verifier judge
+//! the same sphere; an edit that fails the spawn checks removes the body
+//! with an event; removing `Uav` without despawning removes the body; a
+//! changed `dt` or an invalid configuration is undone with an event, a
+//! valid change is kept.
+
+use bevy_ecs::prelude::*;
+use glam::DVec3;
+use pn_avoid::sim::*;
+
+fn world() -> (World, Schedule) {
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    install(
+        &mut world,
+        &mut schedule,
+        SimConfig {
+            dt: 0.05,
+            sensing_range: 5_000.0,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    (world, schedule)
+}
+
+fn uav(world: &mut World) -> Entity {
+    world
+        .spawn(UavBundle::new(
+            Uav::new(5.0, 3.0),
+            DVec3::ZERO,
+            Flight {
+                speed: 100.0,
+                heading: 0.0,
+                flight_path: 0.0,
+            },
+        ))
+        .id()
+}
+
+fn collider_radius(world: &World, e: Entity) -> f64 {
+    let physics = world.resource::<Physics>();
+    let h = world.get::<PhysicsHandle>(e).unwrap();
+    physics.world.colliders[h.collider]
+        .shape()
+        .as_ball()
+        .unwrap()
+        .radius
+}
+
+fn started(world: &World, u: Entity) -> usize {
+    world
+        .resource::<SimLog>()
+        .events
+        .iter()
+        .filter(|e| e.entity == u && matches!(e.kind, SimEventKind::ManeuverStarted { .. }))
+        .count()
+}
+
+/// The UAV flies at an obstacle 150 m off its track, grown from 50 m to
+/// `grown` m after 1 s; manoeuvres started, collisions.
+fn fly_past(grown: f64) -> (usize, usize) {
+    let (mut world, mut schedule) = world();
+    let u = uav(&mut world);
+    // clear at 50 m (R_p 55 m), a threat at 300 m
+    let o = world
+        .spawn(ObstacleBundle::new(
+            Obstacle::still(50.0),
+            DVec3::new(3_000.0, 150.0, 0.0),
+        ))
+        .id();
+    for _ in 0..20 {
+        schedule.run(&mut world);
+    }
+    world.get_mut::<Obstacle>(o).unwrap().radius = grown;
+    schedule.run(&mut world);
+    assert_eq!(collider_radius(&world, o), grown);
+    for _ in 0..800 {
+        schedule.run(&mut world);
+    }
+    let collisions = world.resource::<Verification>().verifier.collisions();
+    (started(&world, u), collisions)
+}
+
+#[test]
+fn a_grown_obstacle_is_avoided_and_collided_at_its_new_radius() {
+    assert_eq!(fly_past(50.0), (0, 0));
+    let (maneuvers, collisions) = fly_past(300.0);
+    assert!(maneuvers >= 1, "the sensing kept the old radius");
+    assert_eq!(collisions, 0);
+}
+
+#[test]
+fn an_invalid_edit_removes_the_body_with_an_event() {
+    let (mut world, mut schedule) = world();
+    let u = uav(&mut world);
+    let o = world
+        .spawn(ObstacleBundle::new(
+            Obstacle::still(50.0),
+            DVec3::new(3_000.0, 0.0, 0.0),
+        ))
+        .id();
+    schedule.run(&mut world);
+    assert_eq!(world.resource::<Physics>().len(), 2);
+    world.get_mut::<Obstacle>(o).unwrap().radius = f64::NAN;
+    world.get_mut::<Uav>(u).unwrap().max_overload = -1.0;
+    schedule.run(&mut world);
+    assert_eq!(world.resource::<Physics>().len(), 0);
+    let rejected: Vec<Entity> = world
+        .resource::<SimLog>()
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, SimEventKind::Rejected(_)))
+        .map(|e| e.entity)
+        .collect();
+    assert!(
+        rejected.contains(&u) && rejected.contains(&o),
+        "{rejected:?}"
+    );
+    for _ in 0..5 {
+        schedule.run(&mut world);
+    }
+    assert!(world.get::<PhysicsHandle>(u).is_none());
+}
+
+#[test]
+fn removing_uav_without_despawning_removes_the_body() {
+    let (mut world, mut schedule) = world();
+    let u = uav(&mut world);
+    schedule.run(&mut world);
+    assert_eq!(world.resource::<Physics>().len(), 1);
+    world.entity_mut(u).remove::<Uav>();
+    schedule.run(&mut world);
+    assert_eq!(world.resource::<Physics>().len(), 0);
+    assert!(world.get::<PhysicsHandle>(u).is_none());
+}
+
+#[test]
+fn a_changed_dt_is_undone_a_valid_change_is_kept() {
+    let (mut world, mut schedule) = world();
+    uav(&mut world);
+    for _ in 0..14 {
+        schedule.run(&mut world);
+    }
+    world.resource_mut::<SimConfig>().dt = 0.5;
+    schedule.run(&mut world);
+    let clock = *world.resource::<SimClock>();
+    assert_eq!(clock.step, 15);
+    assert!((clock.time - 0.75).abs() < 1e-12, "{}", clock.time);
+    assert_eq!(world.resource::<SimConfig>().dt, 0.05);
+    world.resource_mut::<SimConfig>().horizon = f64::NAN;
+    schedule.run(&mut world);
+    assert_eq!(
+        world.resource::<SimConfig>().horizon,
+        SimConfig::default().horizon
+    );
+    let refused = world
+        .resource::<SimLog>()
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, SimEventKind::ConfigEditRefused(_)))
+        .count();
+    assert_eq!(refused, 2);
+    world.resource_mut::<SimConfig>().sensing_range = 800.0;
+    schedule.run(&mut world);
+    assert_eq!(world.resource::<SimConfig>().sensing_range, 800.0);
+}
