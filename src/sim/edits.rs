@@ -22,14 +22,14 @@ use bevy_ecs::prelude::*;
 
 use super::components::{Flight, Motion, Obstacle, PhysicsHandle, Uav};
 use super::physics::{Physics, Rejected, validate_obstacle, validate_uav};
-use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
+use super::{PendingEvents, SimClock, SimConfig, SimError, SimEvent, SimEventKind};
 
 /// Applies the edits of bodies already in the scene.
 #[allow(clippy::type_complexity)]
 pub(crate) fn apply_body_edits(
     mut commands: Commands,
     mut physics: ResMut<Physics>,
-    (clock, mut log): (Res<SimClock>, ResMut<SimLog>),
+    (clock, mut log): (Res<SimClock>, ResMut<PendingEvents>),
     (mut removed_uav, mut removed_obstacle): (RemovedComponents<Uav>, RemovedComponents<Obstacle>),
     bodies: Query<(), Or<(With<Uav>, With<Obstacle>)>>,
     uavs: Query<(Entity, &Uav, Option<&Flight>, &Motion), (Changed<Uav>, With<PhysicsHandle>)>,
@@ -47,7 +47,7 @@ pub(crate) fn apply_body_edits(
             }
         }
         if let Some(e) = e {
-            log.events.push(SimEvent {
+            log.0.push(SimEvent {
                 step: clock.step,
                 time: clock.time,
                 entity,
@@ -90,7 +90,7 @@ pub(crate) struct GoodConfig(pub(crate) SimConfig);
 pub(crate) fn guard_config(
     mut cfg: ResMut<SimConfig>,
     clock: Res<SimClock>,
-    mut log: ResMut<SimLog>,
+    mut log: ResMut<PendingEvents>,
     mut good: ResMut<GoodConfig>,
 ) {
     if !cfg.is_changed() || *cfg == good.0 {
@@ -109,7 +109,7 @@ pub(crate) fn guard_config(
         None => good.0 = cfg.clone(),
         Some(e) => {
             *cfg = good.0.clone();
-            log.events.push(SimEvent {
+            log.0.push(SimEvent {
                 step: clock.step,
                 time: clock.time,
                 entity: Entity::PLACEHOLDER,

@@ -411,8 +411,9 @@ impl EndReason {
     }
 }
 
-/// One event.
-#[derive(Debug, Clone, PartialEq)]
+/// One event: kept in [`SimLog`] and written as a bevy message
+/// (`MessageReader<SimEvent>`) at the end of its step.
+#[derive(Message, Debug, Clone, PartialEq)]
 pub struct SimEvent {
     /// Step at which it happened.
     pub step: u64,
@@ -425,12 +426,37 @@ pub struct SimEvent {
 }
 
 /// Everything that happened, in step order and, within a step, in entity
-/// order (a resource). Users may clear it.
-#[derive(Resource, Debug, Clone, PartialEq, Default)]
+/// order (a resource): what the CLI reports from. Users may clear it, or
+/// set `keep` to false and read the events as messages instead
+/// (`MessageReader<SimEvent>`), so that a long run's memory stays bounded.
+///
+/// The messages: each step's events are written as [`SimEvent`] messages
+/// at its end (`Record`). With [`install`], the plugin updates
+/// `Messages<SimEvent>` at the start of each step, so a reader in the same
+/// schedule sees every event once and a message lives for two steps; with
+/// the `bevy_app` plugin, the app's message update does it (per frame,
+/// after a fixed tick), as for any message.
+#[derive(Resource, Debug, Clone, PartialEq)]
 pub struct SimLog {
     /// The events.
     pub events: Vec<SimEvent>,
+    /// Whether events are kept in `events` (default true).
+    pub keep: bool,
 }
+
+impl Default for SimLog {
+    fn default() -> Self {
+        Self {
+            events: Vec::new(),
+            keep: true,
+        }
+    }
+}
+
+/// The events of the step under way, until `Record` moves them into the
+/// log and the messages (a resource).
+#[derive(Resource, Debug, Default)]
+pub(crate) struct PendingEvents(pub(crate) Vec<SimEvent>);
 
 /// The verifier's state in the ECS (a resource): switch it off with
 /// `enabled = false`; read its records with `verifier.records()`.
@@ -531,6 +557,11 @@ pub fn install(
     config.validate()?;
     insert_resources(world, config);
     add_systems(schedule);
+    schedule.add_systems(
+        update_messages
+            .before(edits::guard_config)
+            .in_set(SimSystems::Sync),
+    );
     Ok(())
 }
 
@@ -542,6 +573,8 @@ fn insert_resources(world: &mut World, config: SimConfig) {
     world.insert_resource(config);
     world.insert_resource(SimClock::default());
     world.insert_resource(SimLog::default());
+    world.insert_resource(PendingEvents::default());
+    world.init_resource::<Messages<SimEvent>>();
     world.insert_resource(Verification::default());
     world.insert_resource(physics::Actuated::default());
 }
@@ -582,22 +615,25 @@ fn add_systems(schedule: &mut Schedule) {
     ));
 }
 
-/// Moves this step's events into the log (entity order) and advances the
-/// clock.
+/// Moves this step's events into the log and the messages (the guidance's
+/// in entity order, after those of `Sync`) and advances the clock.
 fn record(
     mut clock: ResMut<SimClock>,
     mut log: ResMut<SimLog>,
+    mut pending: ResMut<PendingEvents>,
+    mut messages: Option<ResMut<Messages<SimEvent>>>,
     cfg: Res<SimConfig>,
     mut q: Query<(Entity, &mut Guidance)>,
 ) {
-    let start = log.events.len();
+    let pending = &mut pending.0;
+    let start = pending.len();
     for (entity, mut g) in &mut q {
         if g.events.is_empty() {
             continue;
         }
         let (step, time) = (clock.step, clock.time);
         for kind in g.events.drain(..) {
-            log.events.push(SimEvent {
+            pending.push(SimEvent {
                 step,
                 time,
                 entity,
@@ -605,7 +641,23 @@ fn record(
             });
         }
     }
-    log.events[start..].sort_by_key(|e| e.entity.to_bits());
+    pending[start..].sort_by_key(|e| e.entity.to_bits());
+    if let Some(m) = messages.as_mut() {
+        m.write_batch(pending.iter().cloned());
+    }
+    if log.keep {
+        log.events.append(pending);
+    } else {
+        pending.clear();
+    }
     clock.step += 1;
     clock.time = clock.step as f64 * cfg.dt;
+}
+
+/// Advances `Messages<SimEvent>` by a step (with [`install`]; the
+/// `bevy_app` plugin leaves it to the app).
+fn update_messages(messages: Option<ResMut<Messages<SimEvent>>>) {
+    if let Some(mut m) = messages {
+        m.update();
+    }
 }

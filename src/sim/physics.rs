@@ -11,7 +11,7 @@ use super::components::{
     Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
 };
 use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT, MIN_UAV_SPEED};
-use super::{SimClock, SimConfig, SimError, SimEvent, SimEventKind, SimLog};
+use super::{PendingEvents, SimClock, SimConfig, SimError, SimEvent, SimEventKind};
 
 /// Bit 64 of a collider's `user_data` marks a UAV; the low 64 bits are the
 /// entity.
@@ -325,7 +325,7 @@ pub(crate) fn create_bodies(
     mut physics: ResMut<Physics>,
     clock: Res<SimClock>,
     cfg: Res<SimConfig>,
-    mut log: ResMut<SimLog>,
+    mut log: ResMut<PendingEvents>,
     mut new: Query<
         (
             Entity,
@@ -375,7 +375,7 @@ pub(crate) fn create_bodies(
                 created = true;
             }
             Err(e) => {
-                log.events.push(SimEvent {
+                log.0.push(SimEvent {
                     step: clock.step,
                     time: clock.time,
                     entity,

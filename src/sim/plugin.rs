@@ -37,6 +37,13 @@
 //! schedule ([`PnAvoidPlugin::in_schedule`]) each run is one step, whoever
 //! runs it.
 //!
+//! # Events
+//!
+//! [`super::SimEvent`]s are registered as messages (`add_message`): read
+//! them with a `MessageReader<SimEvent>` in any schedule; the app's message
+//! update drains them as for any message. [`super::SimLog`] keeps them too
+//! unless its `keep` is set to false.
+//!
 //! # A bad configuration
 //!
 //! The plugin never panics on it: it logs the error (`log::error!`, which
@@ -87,6 +94,8 @@ impl Plugin for PnAvoidPlugin {
             app.insert_resource(PnAvoidError(e));
             return;
         }
+        // registered first: the app's message update then drains them
+        app.add_message::<super::SimEvent>();
         super::insert_resources(app.world_mut(), self.config.clone());
         app.insert_resource(Time::<Fixed>::from_seconds(self.config.dt));
         app.edit_schedule(self.schedule, super::add_systems);
