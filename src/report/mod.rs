@@ -2,6 +2,7 @@
 //! and encounters (CSV) and the plots ([`plots`]), built from the plugin's
 //! records and the verifier's.
 
+#[cfg(feature = "plots")]
 pub mod plots;
 
 use std::collections::HashMap;
@@ -13,6 +14,21 @@ use crate::scene::Scene;
 use crate::sim::{
     Flight, Guidance, Mode, Motion, SimEventKind, SimLog, Uav, Verification, install,
 };
+
+/// One recorded sample of one UAV (the figures' input, `plots`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPoint {
+    /// Time, s.
+    pub t: f64,
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Heading, degrees.
+    pub heading_deg: f64,
+    /// Avoidance-vector angle θ, degrees, during a manoeuvre.
+    pub theta_deg: Option<f64>,
+    /// Commanded normal overload, g.
+    pub overload_g: f64,
+}
 
 /// One manoeuvre in the summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -150,7 +166,7 @@ pub fn run_with(
     scene: &Scene,
     mut trajectory: Option<&mut dyn std::io::Write>,
     every: u64,
-    mut tracks: Option<&mut Vec<Vec<plots::TrackPoint>>>,
+    mut tracks: Option<&mut Vec<Vec<TrackPoint>>>,
     mut progress: impl FnMut(u64, u64),
 ) -> std::io::Result<Summary> {
     let every = every.max(1);
@@ -204,7 +220,7 @@ pub fn run_with(
                     continue;
                 }
                 let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
-                tr[k].push(plots::TrackPoint {
+                tr[k].push(TrackPoint {
                     t: steps as f64 * dt,
                     position: m.position.to_array(),
                     heading_deg: f.heading.to_degrees(),

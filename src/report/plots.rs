@@ -12,20 +12,7 @@ use plotters::prelude::*;
 
 use super::Summary;
 
-/// One recorded sample of one UAV.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TrackPoint {
-    /// Time, s.
-    pub t: f64,
-    /// Position, m.
-    pub position: [f64; 3],
-    /// Heading, degrees.
-    pub heading_deg: f64,
-    /// Avoidance-vector angle θ, degrees, during a manoeuvre.
-    pub theta_deg: Option<f64>,
-    /// Commanded normal overload, g.
-    pub overload_g: f64,
-}
+pub use super::TrackPoint;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 
