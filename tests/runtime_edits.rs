@@ -122,6 +122,10 @@ fn an_invalid_edit_removes_the_body_with_an_event() {
         schedule.run(&mut world);
     }
     assert!(world.get::<PhysicsHandle>(u).is_none());
+    // marked, so a user's query can leave it out
+    let mut live = world.query_filtered::<Entity, (With<Uav>, Without<Rejected>)>();
+    assert_eq!(live.iter(&world).count(), 0);
+    assert!(world.get::<Rejected>(o).is_some());
 }
 
 #[test]

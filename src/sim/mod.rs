@@ -101,7 +101,7 @@ use bevy_ecs::schedule::ScheduleLabel;
 use thiserror::Error;
 
 pub use components::*;
-pub use physics::{Actuated, Physics};
+pub use physics::{Actuated, Physics, Rejected};
 #[cfg(feature = "app")]
 pub use plugin::{PnAvoidError, PnAvoidPlugin};
 

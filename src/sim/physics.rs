@@ -303,9 +303,13 @@ pub(super) fn validate_obstacle(o: &Obstacle, motion: &Motion) -> Result<(), Sim
     }
 }
 
-/// Marks an entity whose components were rejected, so it is not re-checked.
-#[derive(Component)]
-pub(crate) struct Rejected;
+/// Marks an entity whose components were rejected at spawn, or whose edit
+/// failed the same checks ([`SimEventKind::Rejected`]): it has no body, is
+/// neither sensed nor stepped, and is not checked again. It keeps its
+/// `Uav` or `Obstacle`; filter it out of your queries with
+/// `Without<Rejected>`.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Rejected;
 
 /// Marks a UAV that reached its goal and left the scene, so that its body
 /// is not created again. (Without it the arrived UAV got a new collider in
