@@ -29,7 +29,7 @@ use super::{PendingEvents, SimClock, SimConfig, SimError, SimEvent, SimEventKind
 pub(crate) fn apply_body_edits(
     mut commands: Commands,
     mut physics: ResMut<Physics>,
-    (clock, mut log): (Res<SimClock>, ResMut<PendingEvents>),
+    (clock, mut pending): (Res<SimClock>, ResMut<PendingEvents>),
     (mut removed_uav, mut removed_obstacle): (RemovedComponents<Uav>, RemovedComponents<Obstacle>),
     bodies: Query<(), Or<(With<Uav>, With<Obstacle>)>>,
     uavs: Query<(Entity, &Uav, Option<&Flight>, &Motion), (Changed<Uav>, With<PhysicsHandle>)>,
@@ -47,7 +47,7 @@ pub(crate) fn apply_body_edits(
             }
         }
         if let Some(e) = e {
-            log.0.push(SimEvent {
+            pending.0.push(SimEvent {
                 step: clock.step,
                 time: clock.time,
                 entity,
@@ -62,20 +62,15 @@ pub(crate) fn apply_body_edits(
             leave(entity, None, &mut physics);
         }
     }
-    let resize = |entity: Entity, radius: f64, physics: &mut Physics| {
-        if physics.radius_of(entity).is_some_and(|r| r != radius) {
-            physics.set_radius(entity, radius);
-        }
-    };
     for (entity, uav, flight, motion) in &uavs {
         match validate_uav(uav, flight, motion) {
-            Ok(()) => resize(entity, uav.radius, &mut physics),
+            Ok(()) => physics.set_radius(entity, uav.radius),
             Err(e) => leave(entity, Some(e), &mut physics),
         }
     }
     for (entity, obstacle, motion) in &obstacles {
         match validate_obstacle(obstacle, motion) {
-            Ok(()) => resize(entity, obstacle.radius, &mut physics),
+            Ok(()) => physics.set_radius(entity, obstacle.radius),
             Err(e) => leave(entity, Some(e), &mut physics),
         }
     }
@@ -90,7 +85,7 @@ pub(crate) struct GoodConfig(pub(crate) SimConfig);
 pub(crate) fn guard_config(
     mut cfg: ResMut<SimConfig>,
     clock: Res<SimClock>,
-    mut log: ResMut<PendingEvents>,
+    mut pending: ResMut<PendingEvents>,
     mut good: ResMut<GoodConfig>,
 ) {
     if !cfg.is_changed() || *cfg == good.0 {
@@ -109,7 +104,7 @@ pub(crate) fn guard_config(
         None => good.0 = cfg.clone(),
         Some(e) => {
             *cfg = good.0.clone();
-            log.0.push(SimEvent {
+            pending.0.push(SimEvent {
                 step: clock.step,
                 time: clock.time,
                 entity: Entity::PLACEHOLDER,

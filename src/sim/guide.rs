@@ -125,14 +125,19 @@ pub fn guide_uavs(
     clock: Res<super::SimClock>,
     actuated: Option<Res<super::Actuated>>,
     ticks: bevy_ecs::system::SystemChangeTick,
-    mut q: Query<(
-        Entity,
-        &Uav,
-        Ref<Flight>,
-        &Motion,
-        &mut Neighbors,
-        &mut Guidance,
-    )>,
+    // (a UAV rejected at spawn or by an edit has no body: it is not
+    // guided, whatever candidates it last had)
+    mut q: Query<
+        (
+            Entity,
+            &Uav,
+            Ref<Flight>,
+            &Motion,
+            &mut Neighbors,
+            &mut Guidance,
+        ),
+        Without<super::Rejected>,
+    >,
 ) {
     let cfg_changed = cfg.is_changed();
     let cfg = &*cfg;

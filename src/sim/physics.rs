@@ -132,25 +132,21 @@ impl Physics {
         }
     }
 
-    /// The radius a body is sensed and collided with (its table entry), if
-    /// it has a body.
-    pub(crate) fn radius_of(&self, entity: Entity) -> Option<f64> {
-        let h = self.handles.get(&entity)?;
-        self.table[Self::slot(h.collider)]
-            .as_ref()
-            .map(|n| n.radius)
-    }
-
-    /// A body's new radius, in its collider and its sensing entry.
+    /// A body's new radius, in its collider and its sensing entry (no-op
+    /// when it is the radius it has, or without a body).
     pub(crate) fn set_radius(&mut self, entity: Entity, radius: f64) {
         let Some(h) = self.handles.get(&entity).copied() else {
             return;
         };
+        let slot = Self::slot(h.collider);
+        if self.table[slot].as_ref().is_none_or(|n| n.radius == radius) {
+            return;
+        }
         if let Some(c) = self.world.colliders.get_mut(h.collider) {
             // a zero-radius UAV still needs a collider to be sensed
             c.set_shape(SharedShape::ball(radius.max(1e-6)));
         }
-        if let Some(n) = self.table[Self::slot(h.collider)].as_mut() {
+        if let Some(n) = self.table[slot].as_mut() {
             n.radius = radius;
         }
         // the threat schedule's certificates assumed the old radius
@@ -329,7 +325,7 @@ pub(crate) fn create_bodies(
     mut physics: ResMut<Physics>,
     clock: Res<SimClock>,
     cfg: Res<SimConfig>,
-    mut log: ResMut<PendingEvents>,
+    mut pending: ResMut<PendingEvents>,
     mut new: Query<
         (
             Entity,
@@ -379,7 +375,7 @@ pub(crate) fn create_bodies(
                 created = true;
             }
             Err(e) => {
-                log.0.push(SimEvent {
+                pending.0.push(SimEvent {
                     step: clock.step,
                     time: clock.time,
                     entity,
