@@ -287,6 +287,16 @@ pub fn guide_uavs(
     let Ok(rows) = q.contiguous_par_iter_mut() else {
         unreachable!("the guidance's components are stored in tables");
     };
+    // bevy_ecs 0.20.1's contiguous fetch of `&T` debug-asserts that the
+    // batch's slice is as long as its whole table, which a batch of part
+    // of a table is not: with debug assertions (a user's debug build, with
+    // two threads and two UAVs in a table) guiding panicked. Whole tables
+    // per batch keep it true there; release builds batch freely (the
+    // results are the same whatever the batches: the determinism tests).
+    #[cfg(debug_assertions)]
+    let rows = rows.batching_strategy(
+        bevy_ecs::batching::BatchingStrategy::new().min_batch_size(u32::MAX as usize),
+    );
     rows.for_each_init(
         Scratch::default,
         |sc, (mes, uavs, flights, motions, nbs, gs)| {
