@@ -85,14 +85,13 @@ fn main() {
     .spawn(&mut world);
     // ...plus one of our own: a slow, big balloon drifting across.
     world.spawn(ObstacleBundle::new(
-        Obstacle::waypoints(
+        Obstacle::patrol(
             150.0,
             vec![
                 DVec3::new(-1_000.0, 1_000.0, 0.0),
                 DVec3::new(1_000.0, -1_000.0, 0.0),
             ],
             8.0,
-            true,
         ),
         DVec3::new(-1_000.0, 1_000.0, 0.0),
     ));

@@ -23,7 +23,7 @@ fn count(mut t: ResMut<Ticks>) {
 
 fn uav(heading: f64) -> UavBundle {
     UavBundle::new(
-        Uav::new(5.0, 3.0),
+        Uav::default().with_radius(5.0).with_max_overload(3.0),
         DVec3::ZERO,
         Flight {
             speed: 50.0,

@@ -24,7 +24,10 @@ fn read(mut r: MessageReader<SimEvent>, mut seen: ResMut<Seen>) {
 fn spawn(world: &mut World) {
     for (x, heading) in [(-3000.0, 0.0), (3000.0, std::f64::consts::PI)] {
         world.spawn(UavBundle::new(
-            Uav::new(5.0, 3.0).with_goal(DVec3::new(-x, 0.0, 0.0)),
+            Uav::default()
+                .with_radius(5.0)
+                .with_max_overload(3.0)
+                .with_goal(DVec3::new(-x, 0.0, 0.0)),
             DVec3::new(x, 0.0, 0.0),
             Flight {
                 speed: 100.0,

@@ -47,7 +47,15 @@ fn run(
     .unwrap();
     let us: Vec<Entity> = uavs
         .into_iter()
-        .map(|(p, f, r)| world.spawn(UavBundle::new(Uav::new(r, 5.0), p, f)).id())
+        .map(|(p, f, r)| {
+            world
+                .spawn(UavBundle::new(
+                    Uav::default().with_radius(r).with_max_overload(5.0),
+                    p,
+                    f,
+                ))
+                .id()
+        })
         .collect();
     let os: Vec<Entity> = obstacles
         .into_iter()
@@ -219,7 +227,7 @@ fn the_slowest_uav_flies_and_a_slower_one_is_refused() {
         install(&mut world, &mut schedule, SimConfig::default()).unwrap();
         let u = world
             .spawn(UavBundle::new(
-                Uav::new(5.0, 5.0),
+                Uav::default().with_radius(5.0).with_max_overload(5.0),
                 DVec3::ZERO,
                 flight(speed, 0.0, 0.0),
             ))
@@ -246,7 +254,10 @@ fn the_slowest_uav_flies_and_a_slower_one_is_refused() {
     install(&mut world, &mut schedule, SimConfig::default()).unwrap();
     let u = world
         .spawn(UavBundle::new(
-            Uav::new(5.0, 5.0).with_speed_limits(f64::MIN_POSITIVE, 200.0),
+            Uav::default()
+                .with_radius(5.0)
+                .with_max_overload(5.0)
+                .with_speed_limits(f64::MIN_POSITIVE, 200.0),
             DVec3::ZERO,
             flight(50.0, 0.0, 0.0),
         ))

@@ -37,7 +37,10 @@ fn moving_obstacle_crossing_the_path_is_avoided() {
     });
     let uav = world
         .spawn(UavBundle::new(
-            Uav::new(5.0, 4.0).with_goal(DVec3::new(9_000.0, 0.0, 0.0)),
+            Uav::default()
+                .with_radius(5.0)
+                .with_max_overload(4.0)
+                .with_goal(DVec3::new(9_000.0, 0.0, 0.0)),
             DVec3::ZERO,
             Flight {
                 speed: 100.0,
@@ -86,7 +89,10 @@ fn head_on_pair_both_turn_right_and_pass() {
     let spawn = |world: &mut World, x: f64, heading: f64| {
         world
             .spawn(UavBundle::new(
-                Uav::new(10.0, 3.0).with_goal(DVec3::new(-x, 0.0, 0.0)),
+                Uav::default()
+                    .with_radius(10.0)
+                    .with_max_overload(3.0)
+                    .with_goal(DVec3::new(-x, 0.0, 0.0)),
                 DVec3::new(x, 0.0, 0.0),
                 Flight {
                     speed: 100.0,

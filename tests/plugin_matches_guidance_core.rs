@@ -44,7 +44,10 @@ fn plugin_run(gain: f64) -> History {
     // R_p = r_obs + r_uav = 2 km
     let uav = world
         .spawn(UavBundle::new(
-            Uav::new(0.0, 5.0).with_gain(GainPolicy::Fixed(gain)),
+            Uav::default()
+                .with_radius(0.0)
+                .with_max_overload(5.0)
+                .with_gain(GainPolicy::Fixed(gain)),
             DVec3::ZERO,
             Flight {
                 speed: 244.0,

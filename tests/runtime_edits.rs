@@ -28,7 +28,7 @@ fn world() -> (World, Schedule) {
 fn uav(world: &mut World) -> Entity {
     world
         .spawn(UavBundle::new(
-            Uav::new(5.0, 3.0),
+            Uav::default().with_radius(5.0).with_max_overload(3.0),
             DVec3::ZERO,
             Flight {
                 speed: 100.0,
@@ -169,4 +169,96 @@ fn a_changed_dt_is_undone_a_valid_change_is_kept() {
     world.resource_mut::<SimConfig>().sensing_range = 800.0;
     schedule.run(&mut world);
     assert_eq!(world.resource::<SimConfig>().sensing_range, 800.0);
+}
+
+/// A UAV rejected by an edit while avoiding is no longer guided: its
+/// guidance state is frozen and it issues no events (before, the guidance
+/// went on commanding it from the candidates it last had).
+#[test]
+fn a_uav_rejected_while_avoiding_is_not_guided() {
+    let (mut world, mut schedule) = world();
+    let u = uav(&mut world);
+    // a crosser, so that the geometry (and any command) changes every step
+    world.spawn(ObstacleBundle::new(
+        Obstacle::moving(100.0, DVec3::new(0.0, 40.0, 0.0)),
+        DVec3::new(2_500.0, -1_000.0, 0.0),
+    ));
+    let mut steps = 0;
+    while world.get::<Guidance>(u).unwrap().mode != Mode::Avoiding {
+        schedule.run(&mut world);
+        steps += 1;
+        assert!(steps < 400, "never started avoiding");
+    }
+    world.get_mut::<Uav>(u).unwrap().radius = -1.0;
+    schedule.run(&mut world);
+    assert!(world.get::<Rejected>(u).is_some());
+    let frozen = world.get::<Guidance>(u).unwrap().clone();
+    let changed = world
+        .entity(u)
+        .get_ref::<Guidance>()
+        .unwrap()
+        .last_changed();
+    let events = world.resource::<SimLog>().events.len();
+    for _ in 0..40 {
+        schedule.run(&mut world);
+    }
+    let now = world.entity(u).get_ref::<Guidance>().unwrap();
+    assert_eq!(now.last_changed(), changed, "the guidance wrote it");
+    assert_eq!(*now, frozen);
+    let later: Vec<_> = world.resource::<SimLog>().events[events..]
+        .iter()
+        .filter(|e| e.entity == u)
+        .collect();
+    assert!(later.is_empty(), "{later:?}");
+}
+
+/// A UAV spawned without `Flight` takes its flight state from its
+/// `Motion` velocity and flies; without a velocity either it is refused
+/// with `MissingFlight`.
+#[test]
+fn a_uav_without_flight_flies_on_its_velocity() {
+    let (mut world, mut schedule) = world();
+    let v = DVec3::new(30.0, 40.0, 0.0);
+    let u = world
+        .spawn((
+            Uav::default().with_radius(5.0),
+            Motion {
+                position: DVec3::ZERO,
+                velocity: v,
+            },
+        ))
+        .id();
+    let still = world.spawn((Uav::default(), Motion::default())).id();
+    for _ in 0..20 {
+        schedule.run(&mut world);
+    }
+    let f = *world.get::<Flight>(u).expect("derived at spawn");
+    assert!((f.speed - 50.0).abs() < 1e-12, "{f:?}");
+    assert!((f.heading - 0.8f64.atan2(0.6)).abs() < 1e-12, "{f:?}");
+    assert_eq!(f.flight_path, 0.0);
+    let p = world.get::<Motion>(u).unwrap().position;
+    assert!((p - v * 20.0 * 0.05).length() < 1e-9, "{p}");
+    assert!(world.get::<Rejected>(still).is_some());
+    assert!(world.resource::<SimLog>().events.iter().any(|e| e.entity == still
+        && e.kind == SimEventKind::Rejected(SimError::MissingFlight)));
+    assert!(world.get::<Rejected>(u).is_none());
+}
+
+/// Removing a flying UAV's `Flight` gives it the flight state of its
+/// velocity again: it keeps flying as it was.
+#[test]
+fn removing_flight_keeps_the_uav_flying_as_it_was() {
+    let (mut world, mut schedule) = world();
+    let u = uav(&mut world);
+    for _ in 0..5 {
+        schedule.run(&mut world);
+    }
+    let before = *world.get::<Flight>(u).unwrap();
+    world.entity_mut(u).remove::<Flight>();
+    schedule.run(&mut world);
+    let after = *world.get::<Flight>(u).expect("re-derived");
+    assert!((after.speed - before.speed).abs() < 1e-9);
+    assert!((after.heading - before.heading).abs() < 1e-9);
+    assert!(world.get::<PhysicsHandle>(u).is_some());
+    assert!(world.get::<Rejected>(u).is_none());
 }

@@ -24,7 +24,10 @@ fn table1(avoid: bool) -> (World, Entity, Entity) {
         radius: 30_000.0,
         ..Default::default()
     };
-    let uav = Uav::new(0.0, 5.0).with_gain(GainPolicy::Fixed(2.6));
+    let uav = Uav::default()
+        .with_radius(0.0)
+        .with_max_overload(5.0)
+        .with_gain(GainPolicy::Fixed(2.6));
     let uav = if avoid { uav } else { uav.without_avoidance() };
     let u = world
         .spawn(UavBundle::new(
@@ -92,7 +95,10 @@ fn a_pass_the_guidance_thinks_converged_is_still_judged_by_geometry() {
     install(&mut world, &mut schedule, cfg).unwrap();
     let u = world
         .spawn(UavBundle::new(
-            Uav::new(5.0, 0.3).with_gain(GainPolicy::Fixed(10.0)),
+            Uav::default()
+                .with_radius(5.0)
+                .with_max_overload(0.3)
+                .with_gain(GainPolicy::Fixed(10.0)),
             DVec3::ZERO,
             Flight {
                 speed: 100.0,
@@ -105,14 +111,13 @@ fn a_pass_the_guidance_thinks_converged_is_still_judged_by_geometry() {
     // (waypoint at y = −75) it turns to where the UAV will be 1.5 s later
     let o = world
         .spawn(ObstacleBundle::new(
-            Obstacle::waypoints(
+            Obstacle::route(
                 60.0,
                 vec![
                     DVec3::new(2_000.0, -75.0, 0.0),
                     DVec3::new(2_300.0, 0.0, 0.0),
                 ],
                 50.0,
-                false,
             ),
             DVec3::new(2_000.0, -1_000.0, 0.0),
         ))

@@ -77,7 +77,10 @@ fn a_body_spawned_mid_run_has_its_first_interval_swept() {
     .unwrap();
     // something already flying, far away
     world.spawn(UavBundle::new(
-        Uav::new(1.0, 5.0).without_avoidance(),
+        Uav::default()
+            .with_radius(1.0)
+            .with_max_overload(5.0)
+            .without_avoidance(),
         DVec3::new(0.0, 50_000.0, 0.0),
         Flight {
             speed: 50.0,
@@ -96,7 +99,10 @@ fn a_body_spawned_mid_run_has_its_first_interval_swept() {
         .id();
     let u = world
         .spawn(UavBundle::new(
-            Uav::new(0.5, 5.0).without_avoidance(),
+            Uav::default()
+                .with_radius(0.5)
+                .with_max_overload(5.0)
+                .without_avoidance(),
             DVec3::ZERO,
             Flight {
                 speed: 100.0,
@@ -211,7 +217,10 @@ fn an_arrived_uav_leaves_the_scene_for_good() {
     .unwrap();
     let u = world
         .spawn(UavBundle::new(
-            Uav::new(1.0, 5.0).with_goal(DVec3::new(200.0, 0.0, 0.0)),
+            Uav::default()
+                .with_radius(1.0)
+                .with_max_overload(5.0)
+                .with_goal(DVec3::new(200.0, 0.0, 0.0)),
             DVec3::ZERO,
             Flight {
                 speed: 50.0,

@@ -442,11 +442,16 @@ impl Scene {
     /// are named `gen{k}-uav{i}` / `gen{k}-obs{i}`).
     pub fn spawn(&self, world: &mut World) -> (Named, Named) {
         world.resource_mut::<Verification>().verifier.config = self.verify;
+        // each with its name, for a user's queries and for
+        // `Verification::encounters`
+        fn named<B: Clone>((n, b): &(String, B)) -> (B, Name) {
+            (b.clone(), Name::new(n.clone()))
+        }
         let obstacles = world
-            .spawn_batch(self.obstacles.iter().map(|(_, b)| b.clone()))
+            .spawn_batch(self.obstacles.iter().map(named))
             .collect::<Vec<_>>();
         let uavs = world
-            .spawn_batch(self.uavs.iter().map(|(_, b)| b.clone()))
+            .spawn_batch(self.uavs.iter().map(named))
             .collect::<Vec<_>>();
         let uav_names = self.uavs.iter().map(|(n, _)| n.clone());
         let obstacle_names = self.obstacles.iter().map(|(n, _)| n.clone());

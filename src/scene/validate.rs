@@ -144,7 +144,7 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     };
     let default_overload = match g.max_overload_g {
         Some(v) => bounded("guidance", "max_overload_g", v, MAX_OVERLOAD_G)?,
-        None => 5.0,
+        None => crate::sim::limits::DEFAULT_MAX_OVERLOAD_G,
     };
 
     // names become file names (encoded, `report::plots::file_stem`) and
@@ -241,7 +241,11 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
                         ));
                     }
                 };
-                Obstacle::waypoints(r, points, speed, o.cyclic.unwrap_or(false))
+                if o.cyclic.unwrap_or(false) {
+                    Obstacle::patrol(r, points, speed)
+                } else {
+                    Obstacle::route(r, points, speed)
+                }
             }
         };
         obstacles.push((o.name.clone(), ObstacleBundle::new(obstacle, p)));
@@ -279,7 +283,10 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             Some(v) => bounded(&u.name, "max_overload_g", v, MAX_OVERLOAD_G)?,
             None => default_overload,
         };
-        let mut uav = Uav::new(u.radius_m, overload).with_gain(gain_of(&u.name, u.gain)?);
+        let mut uav = Uav::default()
+            .with_radius(u.radius_m)
+            .with_max_overload(overload)
+            .with_gain(gain_of(&u.name, u.gain)?);
         if let Some(goal) = u.goal_m {
             uav = uav.with_goal(finite3(&u.name, "goal_m", goal)?);
         }

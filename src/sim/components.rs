@@ -31,20 +31,46 @@ pub struct Uav {
     pub avoids: bool,
 }
 
-impl Uav {
-    /// A UAV of radius `radius` (m) and maximum overload `max_overload` (g),
-    /// the default gain policy, no goal and no speed limits beyond
-    /// [`super::limits::MIN_UAV_SPEED`] and ∞.
-    pub fn new(radius: f64, max_overload: f64) -> Self {
+/// The defaults: a point UAV (radius 0 m) with the paper's maximum overload
+/// of 5 g (the scene format's default too), the default gain policy, no
+/// goal, speed limits [`super::limits::MIN_UAV_SPEED`] and ∞, avoiding.
+impl Default for Uav {
+    fn default() -> Self {
         Self {
-            radius,
-            max_overload,
+            radius: 0.0,
+            max_overload: super::limits::DEFAULT_MAX_OVERLOAD_G,
             gain: GainPolicy::default(),
             goal: None,
             min_speed: super::limits::MIN_UAV_SPEED,
             max_speed: f64::INFINITY,
             avoids: true,
         }
+    }
+}
+
+impl Uav {
+    /// A UAV of radius `radius` (m) and maximum overload `max_overload` (g),
+    /// otherwise the defaults.
+    #[deprecated(
+        since = "0.1.0",
+        note = "positional; use `Uav::default().with_radius(r).with_max_overload(g)`"
+    )]
+    pub fn new(radius: f64, max_overload: f64) -> Self {
+        Self::default()
+            .with_radius(radius)
+            .with_max_overload(max_overload)
+    }
+
+    /// With radius r_uav, m.
+    pub fn with_radius(mut self, radius: f64) -> Self {
+        self.radius = radius;
+        self
+    }
+
+    /// With maximum normal overload, g.
+    pub fn with_max_overload(mut self, max_overload: f64) -> Self {
+        self.max_overload = max_overload;
+        self
     }
 
     /// Without avoidance (see [`Uav::avoids`]).
@@ -86,6 +112,20 @@ pub struct Flight {
 }
 
 impl Flight {
+    /// The flight state of a velocity (m/s): its speed, heading and
+    /// flight-path angle (heading 0 for a vertical velocity); `None` for a
+    /// velocity that is zero or not finite.
+    pub fn from_velocity(velocity: DVec3) -> Option<Self> {
+        let (speed, heading, flight_path) =
+            crate::guidance::geometry::angles_from_velocity(&super::convert::to_na(velocity))
+                .ok()?;
+        Some(Self {
+            speed,
+            heading,
+            flight_path,
+        })
+    }
+
     /// Velocity vector, m/s.
     pub fn velocity(&self) -> DVec3 {
         crate::sim::convert::to_glam(&crate::guidance::geometry::velocity_from_angles(
@@ -151,8 +191,28 @@ impl Obstacle {
         }
     }
 
+    /// An obstacle flying through `points` (m) in order at `speed` (m/s),
+    /// stopping at the last one.
+    pub fn route(radius: f64, points: Vec<DVec3>, speed: f64) -> Self {
+        Self::along(radius, points, speed, false)
+    }
+
+    /// An obstacle flying through `points` (m) in order at `speed` (m/s),
+    /// starting over at the first after the last.
+    pub fn patrol(radius: f64, points: Vec<DVec3>, speed: f64) -> Self {
+        Self::along(radius, points, speed, true)
+    }
+
     /// An obstacle following waypoints.
+    #[deprecated(
+        since = "0.1.0",
+        note = "a positional bool; use `Obstacle::route` (stops) or `Obstacle::patrol` (loops)"
+    )]
     pub fn waypoints(radius: f64, points: Vec<DVec3>, speed: f64, cyclic: bool) -> Self {
+        Self::along(radius, points, speed, cyclic)
+    }
+
+    fn along(radius: f64, points: Vec<DVec3>, speed: f64, cyclic: bool) -> Self {
         Self {
             radius,
             path: ObstaclePath::Waypoints {

@@ -11,6 +11,8 @@
 //!   longer sensed or stepped;
 //! - removing `Uav` or `Obstacle` from an entity (without despawning it)
 //!   removes its body, as despawning does;
+//! - removing a flying UAV's [`Flight`] gives it the flight state of its
+//!   current velocity, as at spawn (it keeps flying as it was);
 //! - [`SimConfig`]: every field takes effect at the next step (the threat
 //!   schedule's certificates are voided) except `dt`, which the clock, the
 //!   rapier world and the bodies' integration share: a changed `dt` (0.70 s
@@ -19,25 +21,70 @@
 //!   [`SimEventKind::ConfigEditRefused`].
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 
 use super::components::{Flight, Motion, Obstacle, PhysicsHandle, Uav};
 use super::physics::{Physics, Rejected, validate_obstacle, validate_uav};
 use super::{PendingEvents, SimClock, SimConfig, SimError, SimEvent, SimEventKind};
 
-/// Applies the edits of bodies already in the scene.
+/// The bodies [`apply_body_edits`] looks at.
+#[derive(SystemParam)]
 #[allow(clippy::type_complexity)]
+pub(crate) struct Edited<'w, 's> {
+    /// Every UAV or obstacle.
+    bodies: Query<'w, 's, (), Or<(With<Uav>, With<Obstacle>)>>,
+    /// UAVs in the scene without a flight state.
+    flightless: Query<'w, 's, &'static Motion, (With<Uav>, With<PhysicsHandle>, Without<Flight>)>,
+    /// Changed UAVs in the scene.
+    uavs: Query<
+        'w,
+        's,
+        (
+            Entity,
+            &'static Uav,
+            Option<&'static Flight>,
+            &'static Motion,
+        ),
+        (Changed<Uav>, With<PhysicsHandle>),
+    >,
+    /// Changed obstacles in the scene.
+    obstacles: Query<
+        'w,
+        's,
+        (Entity, &'static Obstacle, &'static Motion),
+        (Changed<Obstacle>, With<PhysicsHandle>, Without<Uav>),
+    >,
+}
+
+/// Applies the edits of bodies already in the scene.
 pub(crate) fn apply_body_edits(
     mut commands: Commands,
     mut physics: ResMut<Physics>,
     (clock, mut pending): (Res<SimClock>, ResMut<PendingEvents>),
-    (mut removed_uav, mut removed_obstacle): (RemovedComponents<Uav>, RemovedComponents<Obstacle>),
-    bodies: Query<(), Or<(With<Uav>, With<Obstacle>)>>,
-    uavs: Query<(Entity, &Uav, Option<&Flight>, &Motion), (Changed<Uav>, With<PhysicsHandle>)>,
-    obstacles: Query<
-        (Entity, &Obstacle, &Motion),
-        (Changed<Obstacle>, With<PhysicsHandle>, Without<Uav>),
-    >,
+    (mut removed_uav, mut removed_obstacle, mut removed_flight): (
+        RemovedComponents<Uav>,
+        RemovedComponents<Obstacle>,
+        RemovedComponents<Flight>,
+    ),
+    edited: Edited,
 ) {
+    let Edited {
+        bodies,
+        flightless,
+        uavs,
+        obstacles,
+    } = edited;
+    let mut stalled = Vec::new();
+    for entity in removed_flight.read() {
+        if let Ok(motion) = flightless.get(entity) {
+            match Flight::from_velocity(motion.velocity) {
+                Some(f) => {
+                    commands.entity(entity).insert(f);
+                }
+                None => stalled.push(entity),
+            }
+        }
+    }
     let mut leave = |entity: Entity, e: Option<SimError>, physics: &mut Physics| {
         physics.remove(entity);
         if let Ok(mut c) = commands.get_entity(entity) {
@@ -61,6 +108,9 @@ pub(crate) fn apply_body_edits(
         if !bodies.contains(entity) {
             leave(entity, None, &mut physics);
         }
+    }
+    for entity in stalled {
+        leave(entity, Some(SimError::MissingFlight), &mut physics);
     }
     for (entity, uav, flight, motion) in &uavs {
         match validate_uav(uav, flight, motion) {

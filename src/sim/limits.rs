@@ -23,6 +23,10 @@ pub const MAX_SPEED_LIMIT: f64 = 2.0 * MAX_SPEED;
 /// The largest maximum overload, g.
 pub const MAX_OVERLOAD_G: f64 = 100.0;
 
+/// The default maximum overload, g: the paper's UAV (§3, n = 5), of
+/// `Uav::default()` and of a scene that names none.
+pub const DEFAULT_MAX_OVERLOAD_G: f64 = 5.0;
+
 /// The largest gravity, m/s² (ten times Jupiter's).
 pub const MAX_GRAVITY: f64 = 250.0;
 

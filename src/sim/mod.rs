@@ -13,7 +13,7 @@
 //! let mut schedule = Schedule::default();
 //! install(&mut world, &mut schedule, SimConfig { dt: 0.01, ..Default::default() }).unwrap();
 //! world.spawn(UavBundle::new(
-//!     Uav::new(5.0, 5.0).with_goal(DVec3::new(4_000.0, 0.0, 0.0)),
+//!     Uav::default().with_radius(5.0).with_max_overload(5.0).with_goal(DVec3::new(4_000.0, 0.0, 0.0)),
 //!     DVec3::ZERO,
 //!     Flight { speed: 100.0, heading: 0.0, flight_path: 0.0 },
 //! ));
@@ -23,6 +23,48 @@
 //! }
 //! let log = world.resource::<SimLog>();
 //! assert!(log.events.iter().any(|e| matches!(e.kind, SimEventKind::ManeuverStarted { .. })));
+//! ```
+//!
+//! The events are bevy messages too: a system of yours ordered after
+//! [`SimSystems::Record`] reads each one once.
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use pn_avoid::prelude::*;
+//!
+//! #[derive(Resource, Default)]
+//! struct Started(usize);
+//!
+//! fn count(mut events: MessageReader<SimEvent>, mut started: ResMut<Started>) {
+//!     for e in events.read() {
+//!         if matches!(e.kind, SimEventKind::ManeuverStarted { .. }) {
+//!             started.0 += 1;
+//!         }
+//!     }
+//! }
+//!
+//! let mut world = World::new();
+//! let mut schedule = Schedule::default();
+//! install(&mut world, &mut schedule, SimConfig { dt: 0.05, ..Default::default() }).unwrap();
+//! schedule.add_systems(count.after(SimSystems::Record));
+//! world.init_resource::<Started>();
+//! // the log is not needed when the messages are read
+//! world.resource_mut::<SimLog>().keep = false;
+//! world.spawn(UavBundle::new(
+//!     Uav::default().with_radius(5.0),
+//!     DVec3::ZERO,
+//!     Flight { speed: 100.0, heading: 0.0, flight_path: 0.0 },
+//! ));
+//! // a crosser on a collision course (it reaches the track at 20 s, as the UAV does)
+//! world.spawn(ObstacleBundle::new(
+//!     Obstacle::moving(50.0, DVec3::new(0.0, 20.0, 0.0)),
+//!     DVec3::new(2_000.0, -400.0, 0.0),
+//! ));
+//! for _ in 0..500 {
+//!     schedule.run(&mut world);
+//! }
+//! assert_eq!(world.resource::<Started>().0, 1);
+//! assert!(world.resource::<SimLog>().events.is_empty());
 //! ```
 //!
 //! In a `bevy_app` app, `PnAvoidPlugin` (feature `app`) adds the same
@@ -84,7 +126,7 @@
 //! velocity is in [`Motion`], no longer in rapier.
 
 mod components;
-pub mod convert;
+pub(crate) mod convert;
 mod edits;
 pub mod guide;
 pub mod limits;
@@ -95,6 +137,8 @@ pub mod scenarios;
 pub mod sense;
 #[allow(unsafe_code)]
 mod simd;
+#[cfg(feature = "transform")]
+pub mod transform;
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::ScheduleLabel;
@@ -104,6 +148,8 @@ pub use components::*;
 pub use physics::{Actuated, Physics, Rejected};
 #[cfg(feature = "app")]
 pub use plugin::{PnAvoidError, PnAvoidPlugin};
+#[cfg(feature = "transform")]
+pub use transform::{from_y_up, to_y_up};
 
 use crate::guidance::{DEFAULT_CONVERGENCE_TOLERANCE, GuidanceError, STANDARD_GRAVITY, Side};
 
@@ -236,8 +282,11 @@ pub enum SimError {
         /// What it must be.
         expected: &'static str,
     },
-    /// A UAV entity has no [`Flight`] component.
-    #[error("UAV entity has no Flight component")]
+    /// A UAV entity has no [`Flight`] component and no velocity in its
+    /// [`Motion`] to take it from.
+    #[error(
+        "UAV entity has no Flight component and a zero or non-finite Motion velocity to derive it from"
+    )]
     MissingFlight,
 }
 
@@ -459,7 +508,9 @@ impl Default for SimLog {
 pub(crate) struct PendingEvents(pub(crate) Vec<SimEvent>);
 
 /// The verifier's state in the ECS (a resource): switch it off with
-/// `enabled = false`; read its records with `verifier.records()`.
+/// `enabled = false`; read its records with [`Verification::encounters`]
+/// (the verifier's own [`crate::verify::Verifier::records`] keys the bodies
+/// by `Entity::to_bits`: it is independent of bevy).
 #[derive(Resource, Debug, Clone)]
 pub struct Verification {
     /// Whether it observes each step (default true).
@@ -475,6 +526,34 @@ impl Default for Verification {
             verifier: crate::verify::Verifier::new(crate::verify::VerifyConfig::default()),
         }
     }
+}
+
+impl Verification {
+    /// Every encounter so far, ordered by (uav, other), with its bodies as
+    /// entities. A body spawned by [`crate::scene::Scene::spawn`] carries
+    /// its scene name as a bevy [`Name`](bevy_ecs::name::Name).
+    pub fn encounters(&self) -> Vec<Encounter> {
+        self.verifier
+            .records()
+            .into_iter()
+            .map(|record| Encounter {
+                uav: Entity::from_bits(record.uav),
+                other: Entity::from_bits(record.other),
+                record,
+            })
+            .collect()
+    }
+}
+
+/// One encounter the verifier recorded ([`Verification::encounters`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Encounter {
+    /// The UAV (for a UAV pair, the one of lower entity bits).
+    pub uav: Entity,
+    /// The other body.
+    pub other: Entity,
+    /// The record: distances, times, contact and verdict.
+    pub record: crate::verify::EncounterRecord,
 }
 
 /// Every live body's centre, velocity and radius (nothing of the guidance),
@@ -613,6 +692,8 @@ fn add_systems(schedule: &mut Schedule) {
         physics::write_back.in_set(SimSystems::Writeback),
         (verify_step, record).chain().in_set(SimSystems::Record),
     ));
+    #[cfg(feature = "transform")]
+    schedule.add_systems(transform::sync_transforms.in_set(SimSystems::Record));
 }
 
 /// Moves this step's events into the log and the messages (the guidance's

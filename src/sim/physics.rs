@@ -344,6 +344,13 @@ pub(crate) fn create_bodies(
 ) {
     let mut created = false;
     for (entity, mut motion, uav, flight, obstacle) in &mut new {
+        // a UAV spawned without its flight state takes it from its
+        // velocity (it is inserted with the body)
+        let derived = match (uav, flight) {
+            (Some(_), None) => Flight::from_velocity(motion.velocity),
+            _ => None,
+        };
+        let flight = flight.or(derived.as_ref());
         let result = match (uav, obstacle) {
             (Some(u), _) => validate_uav(u, flight, &motion).map(|_| (u.radius, true)),
             (None, Some(o)) => validate_obstacle(o, &motion).map(|_| (o.radius, false)),
@@ -372,6 +379,9 @@ pub(crate) fn create_bodies(
                 let h = physics.insert(entity, motion.position, velocity, radius.max(1e-6), is_uav);
                 physics.max_speed = physics.max_speed.max(velocity.length());
                 commands.entity(entity).insert(h);
+                if let Some(f) = derived {
+                    commands.entity(entity).insert(f);
+                }
                 created = true;
             }
             Err(e) => {
@@ -598,11 +608,10 @@ mod tests {
 
     #[test]
     fn waypoints_are_followed_and_landed_on() {
-        let mut o = Obstacle::waypoints(
+        let mut o = Obstacle::route(
             1.0,
             vec![DVec3::new(10.0, 0.0, 0.0), DVec3::new(10.0, 10.0, 0.0)],
             4.0,
-            false,
         );
         let dt = 1.0;
         let mut p = DVec3::ZERO;
@@ -620,7 +629,7 @@ mod tests {
     #[test]
     fn cyclic_waypoints_loop() {
         let pts = vec![DVec3::ZERO, DVec3::new(2.0, 0.0, 0.0)];
-        let mut o = Obstacle::waypoints(1.0, pts, 1.0, true);
+        let mut o = Obstacle::patrol(1.0, pts, 1.0);
         let mut p = DVec3::ZERO;
         let mut xs = vec![];
         for _ in 0..6 {

@@ -15,7 +15,7 @@
 //! app.add_plugins(bevy_time::TimePlugin);
 //! app.add_plugins(PnAvoidPlugin::new(SimConfig { dt: 0.05, ..Default::default() }));
 //! app.world_mut().spawn(UavBundle::new(
-//!     Uav::new(5.0, 3.0),
+//!     Uav::default().with_radius(5.0).with_max_overload(3.0),
 //!     DVec3::ZERO,
 //!     Flight { speed: 50.0, heading: 0.0, flight_path: 0.0 },
 //! ));

@@ -232,7 +232,9 @@ impl Fleet {
     /// A UAV of this fleet flying to `goal`, with speed limits 0.5–1.5 ×
     /// its speed (the lower one at least [`MIN_UAV_SPEED`]).
     fn uav(&self, goal: DVec3) -> Uav {
-        Uav::new(self.uav_radius, self.max_overload)
+        Uav::default()
+            .with_radius(self.uav_radius)
+            .with_max_overload(self.max_overload)
             .with_gain(self.gain)
             .with_goal(goal)
             .with_speed_limits((0.5 * self.speed).max(MIN_UAV_SPEED), 1.5 * self.speed)

@@ -332,7 +332,10 @@ pub fn encounter_scene(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> S
 
 fn encounter(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> (Scene, Draw) {
     let d = sweep.draw(seed, index);
-    let uav = Uav::new(sweep.uav_radius, sweep.max_overload).with_gain(d.gain);
+    let uav = Uav::default()
+        .with_radius(sweep.uav_radius)
+        .with_max_overload(sweep.max_overload)
+        .with_gain(d.gain);
     let rp = d.obstacle_radius + sweep.uav_radius;
     let mut s = scene.clone();
     s.name = format!("{}#{index}", scene.name);

@@ -41,6 +41,31 @@
 //! its start (the plugin observes the bodies before their first step, and
 //! again whenever bodies are spawned), so a pass within the first step is
 //! found like any other.
+//!
+//! # Use without the plugin
+//!
+//! Feed it the bodies of every sample (any source: another simulator, a
+//! flight log); ids are the caller's.
+//!
+//! ```
+//! use glam::DVec3;
+//! use pn_avoid::verify::{BodySample, Verdict, Verifier, VerifyConfig};
+//!
+//! let mut verifier = Verifier::new(VerifyConfig::default());
+//! // a UAV (radius 5 m) flying through a still ball (radius 10 m) at 10 m/s
+//! for step in 0..=100 {
+//!     let t = step as f64 * 0.1;
+//!     verifier.observe(t, &[
+//!         BodySample { id: 1, position: DVec3::new(-50.0 + 10.0 * t, 0.0, 0.0),
+//!                      velocity: DVec3::new(10.0, 0.0, 0.0), radius: 5.0, is_uav: true },
+//!         BodySample { id: 2, position: DVec3::ZERO, velocity: DVec3::ZERO,
+//!                      radius: 10.0, is_uav: false },
+//!     ]);
+//! }
+//! let r = verifier.records()[0];
+//! assert_eq!((r.uav, r.other, r.verdict), (1, 2, Verdict::Collision));
+//! assert!((r.min_clearance + 15.0).abs() < 1e-9, "penetration 15 m: {}", r.min_clearance);
+//! ```
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
