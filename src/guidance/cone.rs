@@ -13,14 +13,7 @@ use super::geometry::{PlaneDecomposition, wrap_angle};
 /// option with the smallest needed change.
 pub const TIE_TOLERANCE: f64 = 1e-9;
 
-/// The plane an avoidance manoeuvre works in (paper §2.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Plane {
-    /// The horizontal plane XOY: the heading ψ changes.
-    Horizontal,
-    /// The vertical plane rOZ: the flight-path angle φ changes.
-    Vertical,
-}
+pub use super::plane::Plane;
 
 /// Which tangent of the obstacle cone the velocity is steered onto.
 ///

@@ -2,7 +2,7 @@
 
 use thiserror::Error;
 
-use super::cone::Plane;
+use super::plane::Plane;
 
 /// Why a guidance computation has no meaningful answer.
 ///

@@ -25,6 +25,7 @@ pub mod gains;
 pub mod geometry;
 pub mod integrate;
 pub mod maneuver;
+mod plane;
 pub mod pn;
 
 pub use avoidance::{AvoidanceVector, avoidance_vector};
