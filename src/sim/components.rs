@@ -291,13 +291,27 @@ pub struct Neighbor {
     pub radius: f64,
     /// It is another UAV.
     pub is_uav: bool,
+    /// It avoids ([`Uav::avoids`]; true for obstacles, which never
+    /// manoeuvre anyway).
+    pub avoids: bool,
     /// The manoeuvre this UAV announced at the end of the last step (`None`
     /// for obstacles and for UAVs not avoiding): the pair it is avoiding
     /// picks the matching side, as TCAS aircraft coordinate their senses.
     pub intent: Option<Intent>,
 }
 
-/// The planner's view of a neighbour record: ids are entity bits.
+impl Neighbor {
+    /// A UAV that avoids, so may manoeuvre and coordinate its side: what
+    /// the planner treats as a UAV. A UAV that does not avoid (a
+    /// non-cooperative intruder) is to the planner a moving obstacle: it
+    /// takes no pair side, and its velocity is taken as held.
+    pub fn cooperates(&self) -> bool {
+        self.is_uav && self.avoids
+    }
+}
+
+/// The planner's view of a neighbour record: ids are entity bits, and
+/// `is_uav` is [`Neighbor::cooperates`].
 impl crate::plan::Body for Neighbor {
     fn id(&self) -> u64 {
         self.entity.to_bits()
@@ -312,7 +326,7 @@ impl crate::plan::Body for Neighbor {
         self.radius
     }
     fn is_uav(&self) -> bool {
-        self.is_uav
+        self.cooperates()
     }
     fn intent(&self) -> Option<crate::plan::Maneuver> {
         self.intent.map(|i| crate::plan::Maneuver {

@@ -114,7 +114,10 @@ pub(crate) fn apply_body_edits(
     }
     for (entity, uav, flight, motion) in &uavs {
         match validate_uav(uav, flight, motion) {
-            Ok(()) => physics.set_radius(entity, uav.radius),
+            Ok(()) => {
+                physics.set_radius(entity, uav.radius);
+                physics.set_avoids(entity, uav.avoids);
+            }
             Err(e) => leave(entity, Some(e), &mut physics),
         }
     }

@@ -414,7 +414,7 @@ fn obstacle_of(n: &Neighbor) -> ObstacleState {
     ObstacleState {
         position: to_na(n.position),
         velocity: to_na(n.velocity),
-        manoeuvres: n.is_uav,
+        manoeuvres: n.cooperates(),
     }
 }
 
@@ -646,7 +646,7 @@ fn guide_core(
             let start =
                 !avoiding || (g.threat != Some(other) && (b.t_ca < current_tca || current_handled));
             start.then(|| {
-                let side = if neighbors[b.index].is_uav {
+                let side = if neighbors[b.index].cooperates() {
                     pair_side(&own, &neighbors[b.index], b.rp, cfg.horizon, &b.check)
                 } else {
                     let prefer = g.side.filter(|_| avoiding);

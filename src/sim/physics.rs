@@ -96,6 +96,7 @@ impl Physics {
         velocity: DVec3,
         radius: f64,
         is_uav: bool,
+        avoids: bool,
     ) -> PhysicsHandle {
         let user_data = entity.to_bits() as u128 | if is_uav { UAV_FLAG } else { 0 };
         let collider = ColliderBuilder::ball(radius)
@@ -118,6 +119,7 @@ impl Physics {
             velocity,
             radius,
             is_uav,
+            avoids,
             intent: None,
         });
         h
@@ -129,6 +131,21 @@ impl Physics {
             self.world.remove_collider(h.collider);
             self.table[Self::slot(h.collider)] = None;
             self.centres[Self::slot(h.collider)] = DVec3::NAN;
+        }
+    }
+
+    /// Records whether a body avoids (an edited `Uav::avoids`): the others
+    /// plan against it as a UAV or as a moving obstacle.
+    pub(crate) fn set_avoids(&mut self, entity: Entity, avoids: bool) {
+        let Some(h) = self.handles.get(&entity).copied() else {
+            return;
+        };
+        if let Some(n) = self.table[Self::slot(h.collider)].as_mut()
+            && n.avoids != avoids
+        {
+            n.avoids = avoids;
+            // certificates were issued for the old kind of body
+            self.accel_epoch += 1;
         }
     }
 
@@ -352,12 +369,12 @@ pub(crate) fn create_bodies(
         };
         let flight = flight.or(derived.as_ref());
         let result = match (uav, obstacle) {
-            (Some(u), _) => validate_uav(u, flight, &motion).map(|_| (u.radius, true)),
-            (None, Some(o)) => validate_obstacle(o, &motion).map(|_| (o.radius, false)),
+            (Some(u), _) => validate_uav(u, flight, &motion).map(|_| (u.radius, true, u.avoids)),
+            (None, Some(o)) => validate_obstacle(o, &motion).map(|_| (o.radius, false, true)),
             (None, None) => unreachable!("query filter"),
         };
         match result {
-            Ok((radius, is_uav)) => {
+            Ok((radius, is_uav, avoids)) => {
                 if let Some(u) = uav {
                     physics.accel_bound = physics
                         .accel_bound
@@ -376,7 +393,14 @@ pub(crate) fn create_bodies(
                 // with the velocity the body really has
                 motion.velocity = velocity;
                 // A zero-radius UAV still needs a collider to be sensed.
-                let h = physics.insert(entity, motion.position, velocity, radius.max(1e-6), is_uav);
+                let h = physics.insert(
+                    entity,
+                    motion.position,
+                    velocity,
+                    radius.max(1e-6),
+                    is_uav,
+                    avoids,
+                );
                 physics.max_speed = physics.max_speed.max(velocity.length());
                 commands.entity(entity).insert(h);
                 if let Some(f) = derived {
