@@ -13,7 +13,9 @@
 //! | [`plan`] | the rules beyond the paper for many bodies: threat choice, plan search, holding, UAV-pair sides, gain policy | `guidance` |
 //! | [`sim`] | the bevy_ecs plugin: components, systems, rapier broad phase, runtime edits, events | `guidance`, `plan`, `verify` |
 //! | [`verify`] | the independent verifier (parry shape casts on every sampled interval) | parry (through rapier), glam |
-//! | [`scene`], [`report`], [`sweep`] | scene files, running a scene into a summary and figures, Monte Carlo sweeps | all of the above |
+//! | [`scene`] | scene files (RON): schema, validation, spawning | `sim` |
+//! | [`run`] | running a scene to its end into a [`run::Summary`] | `scene`, `sim` |
+//! | [`report`], [`sweep`] | the CLI's reports and figures; Monte Carlo sweeps | `run`, `scene`, `guidance` |
 //!
 //! `guidance` and `plan` are pure functions over plain types; `verify`
 //! depends on neither, so that its verdicts do not share a bug with the
@@ -84,6 +86,7 @@
 pub mod guidance;
 pub mod plan;
 pub mod report;
+pub mod run;
 pub mod scene;
 pub mod sim;
 pub mod sweep;

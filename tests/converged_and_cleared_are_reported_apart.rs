@@ -15,7 +15,7 @@ fn converged_means_eta_within_the_tolerance_and_cleared_is_apart() {
     for i in 0..60 {
         let s = pn_avoid::sweep::encounter_scene(&sc, &sweep, 3, i);
         let mut csv = Vec::new();
-        let summary = pn_avoid::report::run_with(&s, Some(&mut csv), 1, None, |_, _| {}).unwrap();
+        let summary = pn_avoid::run::run_with(&s, Some(&mut csv), 1, None, |_, _| {}).unwrap();
         // |η| of every trajectory row, by time
         let mut rdr = csv::Reader::from_reader(&csv[..]);
         let eta: Vec<(f64, Option<f64>)> = rdr
@@ -89,7 +89,7 @@ fn an_obstacle_turning_away_clears_the_manoeuvre_before_it_converges() {
     )"#;
     let sc = scene::parse("turns_away.ron", text).unwrap();
     let mut csv = Vec::new();
-    let summary = pn_avoid::report::run_with(&sc, Some(&mut csv), 1, None, |_, _| {}).unwrap();
+    let summary = pn_avoid::run::run_with(&sc, Some(&mut csv), 1, None, |_, _| {}).unwrap();
     let u = &summary.uavs[0];
     let m = &u.maneuvers;
     assert_eq!(m.len(), 1, "{m:?}");

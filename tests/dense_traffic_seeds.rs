@@ -28,7 +28,7 @@ fn crossing_flows_seeds_1_to_20_collide_only_where_known() {
         let text = crossing(seed);
         assert!(text.contains(&format!("seed: {seed},")));
         let sc = scene::parse(&format!("crossing seed {seed}"), &text).unwrap();
-        let summary = pn_avoid::report::run(&sc, |_, _| {});
+        let summary = pn_avoid::run::run(&sc, |_, _| {});
         assert_eq!(summary.uavs.len(), 1000);
         let collided: Vec<String> = summary
             .encounters

@@ -193,7 +193,7 @@ fn mutated_scenes_never_panic_hang_or_blow_up() {
                     };
                     short.steps = short.steps.min(3);
                     let t = Instant::now();
-                    let run = std::panic::catch_unwind(|| pn_avoid::report::run(&short, |_, _| {}));
+                    let run = std::panic::catch_unwind(|| pn_avoid::run::run(&short, |_, _| {}));
                     let Ok(summary) = run else {
                         return Err(TestCaseError::fail(format!("run panicked on {muts:?}")));
                     };

@@ -42,7 +42,7 @@ fn figures(scene_file: &str) -> String {
         }
         return out;
     }
-    let s = pn_avoid::report::run(&scene, |_, _| {});
+    let s = pn_avoid::run::run(&scene, |_, _| {});
     writeln!(
         out,
         "scene {} steps {} t_end {:.3} collisions {} encounters {} rejected {}",

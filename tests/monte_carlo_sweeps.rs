@@ -52,6 +52,19 @@ fn one_thousand_encounters_inside_the_bounds_never_collide_nor_saturate() {
     );
     assert_eq!(a.outside_bounds.runs, 0, "N drawn inside the bounds");
     assert_eq!(a.all.collisions, 0, "verifier found collisions");
+    // 0 of 1 000 bounds the rate below 0.38 % at 95 %
+    assert_eq!(a.collision_rate_95[0], 0.0);
+    assert!(
+        (a.collision_rate_95[1] - 0.003_827).abs() < 1e-5,
+        "{:?}",
+        a.collision_rate_95
+    );
+    assert_eq!(
+        a.clearance_histogram_edges.len(),
+        a.clearance_histogram.len()
+    );
+    assert_eq!(a.clearance_histogram_edges[0], None);
+    assert_eq!(a.clearance_histogram_edges[1], Some(0.0));
     assert_eq!(a.all.overload_violations, 0, "saturated commands");
     assert_eq!(a.all.not_converged, 0);
     // coverage: both planes, still and moving obstacles
@@ -156,6 +169,54 @@ fn shards_merge_into_the_one_machine_result() {
             &d,
         );
         shards.push(d);
+    }
+    // a Slurm array task (the array need not start at 0) is its shard
+    let slurm = dir.join("slurm");
+    let o = Command::new(BIN)
+        .args(["sweep", "scenes/sweep_single.ron", "--no-plots", "--out"])
+        .arg(&slurm)
+        .args(["--runs", "30", "--seed", "5", "--shard", "slurm"])
+        .env("SLURM_ARRAY_TASK_ID", "5")
+        .env("SLURM_ARRAY_TASK_MIN", "4")
+        .env("SLURM_ARRAY_TASK_COUNT", "3")
+        .env("SLURM_ARRAY_TASK_STEP", "1")
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    for f in ["sweep.json", "runs.csv"] {
+        assert_eq!(
+            std::fs::read(slurm.join(f)).unwrap(),
+            std::fs::read(shards[1].join(f)).unwrap(),
+            "{f}: the Slurm task differs from shard 1/3"
+        );
+    }
+    for (id, step, says) in [
+        (None, None, "SLURM_ARRAY_TASK_ID is not set"),
+        (Some("7"), None, "outside the array"),
+        (Some("5"), Some("2"), "contiguous array"),
+    ] {
+        let mut c = Command::new(BIN);
+        c.args(["sweep", "scenes/sweep_single.ron", "--no-plots", "--out"])
+            .arg(dir.join("slurm_bad"))
+            .args(["--runs", "30", "--shard", "slurm"])
+            .env_remove("SLURM_ARRAY_TASK_ID")
+            .env("SLURM_ARRAY_TASK_MIN", "4")
+            .env("SLURM_ARRAY_TASK_COUNT", "3");
+        if let Some(id) = id {
+            c.env("SLURM_ARRAY_TASK_ID", id);
+        }
+        if let Some(step) = step {
+            c.env("SLURM_ARRAY_TASK_STEP", step);
+        }
+        let o = c.output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(says), "{err}");
     }
     let merged = dir.join("merged");
     let o = Command::new(BIN)

@@ -19,8 +19,8 @@ const SPHERE_300: &str = r#"(
     generators: [Sphere(uavs: 300, radius_m: 3000.0, speed_mps: 50.0, seed: 1, jitter: 0.1)],
 )"#;
 
-fn run(scene: &pn_avoid::scene::Scene) -> pn_avoid::report::Summary {
-    pn_avoid::report::run_with(scene, None, 1, None, |_, _| {}).expect("no trajectory file")
+fn run(scene: &pn_avoid::scene::Scene) -> pn_avoid::run::Summary {
+    pn_avoid::run::run_with(scene, None, 1, None, |_, _| {}).expect("no trajectory file")
 }
 
 /// Two UAVs avoiding each other whose sides cancel: opposite horizontal

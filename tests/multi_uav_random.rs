@@ -57,7 +57,7 @@ fn random_multi_uav_scenes_report_every_collision() {
     let texts = (1..=4u64).map(|s| (format!("grids seed {s}"), scene_text(s)));
     for (seed, text) in texts {
         let scene = pn_avoid::scene::parse("random.ron", &text).unwrap();
-        let s = pn_avoid::report::run(&scene, |_, _| {});
+        let s = pn_avoid::run::run(&scene, |_, _| {});
         let collided: Vec<_> = s
             .encounters
             .iter()

@@ -33,7 +33,7 @@ fn every_scene_loads_and_runs() {
         }
         // big scenes: a shortened run
         scene.steps = scene.steps.min(200);
-        let s = pn_avoid::report::run(&scene, |_, _| {});
+        let s = pn_avoid::run::run(&scene, |_, _| {});
         assert!(s.steps > 0 && !s.uavs.is_empty(), "{}", path.display());
     }
     assert!(n >= 6, "only {n} scenes");
@@ -107,6 +107,45 @@ fn generators_make_what_they_say() {
     }
 }
 
+/// `avoids: false`: the intruder of `intruder.ron` flies straight to its
+/// goal through the meeting point; the two avoiding UAVs give way to it and
+/// to each other.
+#[test]
+fn a_non_cooperative_intruder_flies_straight_and_is_avoided() {
+    let scene = pn_avoid::scene::load(Path::new("scenes/intruder.ron")).unwrap();
+    let s = pn_avoid::run::run(&scene, |_, _| {});
+    assert_eq!(s.collisions, 0, "{:?}", s.encounters);
+    let uav = |n: &str| s.uavs.iter().find(|u| u.name == n).unwrap();
+    let intruder = uav("intruder");
+    assert!(intruder.maneuvers.is_empty(), "{:?}", intruder.maneuvers);
+    assert_eq!(intruder.peak_overload_g, 0.0);
+    assert_eq!(intruder.reached_goal, Some(true));
+    for n in ["east", "south"] {
+        assert!(!uav(n).maneuvers.is_empty(), "{n} never manoeuvred");
+        assert_eq!(uav(n).reached_goal, Some(true), "{n}");
+    }
+    // every encounter with the intruder was a threat had nobody moved
+    let with_intruder: Vec<_> = s
+        .encounters
+        .iter()
+        .filter(|e| e.uav == "intruder" || e.other == "intruder")
+        .collect();
+    assert_eq!(with_intruder.len(), 2, "{with_intruder:?}");
+    assert!(
+        with_intruder
+            .iter()
+            .all(|e| e.would_have_collided == Some(true))
+    );
+    // and the field is refused when it is not a bool
+    let text = std::fs::read_to_string("scenes/intruder.ron")
+        .unwrap()
+        .replace("avoids: false", "avoids: 0");
+    let e = pn_avoid::scene::parse("bad.ron", &text)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bad.ron"), "{e}");
+}
+
 #[test]
 fn paper_n165_summary_matches_the_guidance_core() {
     let out = std::env::temp_dir().join(format!("pn-avoid-test-{}", std::process::id()));
@@ -151,6 +190,51 @@ fn paper_n165_summary_matches_the_guidance_core() {
         assert!((a - b).abs() <= tol, "{what}: summary {a} vs core {b}");
     };
     assert_eq!(v["collisions"], 0);
+    // the key figures at the top, and where the run came from
+    assert_eq!(v["schema_version"], pn_avoid::run::SUMMARY_SCHEMA_VERSION);
+    let key = &v["key"];
+    assert_eq!(
+        (
+            &key["collisions"],
+            &key["encounters"],
+            &key["maneuvers"],
+            &key["uavs"]
+        ),
+        (&0.into(), &1.into(), &1.into(), &1.into())
+    );
+    assert_eq!(key["closest"]["other"], "obstacle");
+    assert_eq!(
+        key["closest"]["min_clearance_m"],
+        v["encounters"][0]["min_clearance_m"]
+    );
+    let p = &v["provenance"];
+    assert_eq!(p["pn_avoid_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(p["scene_file"], "scenes/paper_n165.ron");
+    let sha = {
+        use sha2::Digest;
+        let d = sha2::Sha256::digest(std::fs::read("scenes/paper_n165.ron").unwrap());
+        d.iter().map(|b| format!("{b:02x}")).collect::<String>()
+    };
+    assert_eq!(p["scene_sha256"], sha.as_str());
+    let commit = &p["git_commit"];
+    assert!(
+        commit.is_null() || commit.as_str().is_some_and(|c| c.len() == 40),
+        "{commit}"
+    );
+    assert!(p["wall_time_s"].as_f64().unwrap() > 0.0);
+    // times on the step grid: 100 s is 100, not 100.00000000000001
+    assert_eq!(v["t_end_s"], 100.0);
+    for t in [
+        &m["start_s"],
+        &m["converged_s"],
+        &m["end_s"],
+        &u["peak_overload_time_s"],
+    ] {
+        let t = t.as_f64().unwrap();
+        assert_eq!(pn_avoid::run::tidy_time(t), t);
+        let steps = t / 0.01;
+        assert!((steps - steps.round()).abs() < 1e-9, "{t} is off the grid");
+    }
     assert_eq!(m["plane"], "horizontal");
     assert_eq!(m["side"], "left");
     close(m["gain_n"].as_f64().unwrap(), 165.0, 0.0, "gain");
@@ -196,7 +280,7 @@ fn paper_n165_summary_matches_the_guidance_core() {
     let mut lines = traj.lines();
     assert_eq!(
         lines.next(),
-        Some(pn_avoid::report::TRAJECTORY_HEADER.trim_end())
+        Some(pn_avoid::run::TRAJECTORY_HEADER.trim_end())
     );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 10_000);
@@ -405,7 +489,14 @@ fn summary_is_byte_identical_across_thread_counts() {
             "{}",
             String::from_utf8_lossy(&st.stderr)
         );
-        outputs.push(std::fs::read(dir.join("summary.json")).unwrap());
+        let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+        let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        // the provenance's wall time and thread count are the run's, not
+        // the scene's: everything else must be the same
+        let p = v["provenance"].as_object_mut().unwrap();
+        assert_eq!(p.remove("threads").unwrap(), t.parse::<u64>().unwrap());
+        assert!(p.remove("wall_time_s").unwrap().as_f64().unwrap() > 0.0);
+        outputs.push(serde_json::to_string(&v).unwrap());
     }
     assert!(
         outputs[0] == outputs[1],

@@ -9,7 +9,7 @@
 //! acceleration bound and void the certificates).
 
 use bevy_ecs::prelude::*;
-use pn_avoid::report;
+use pn_avoid::run;
 use pn_avoid::scene;
 use pn_avoid::sim::scenarios::CrossingFlows;
 use pn_avoid::sim::*;
@@ -17,7 +17,7 @@ use pn_avoid::sim::*;
 fn summary(path: &str, schedule: bool) -> (String, usize) {
     let mut s = scene::load(std::path::Path::new(path)).unwrap();
     s.config.schedule_threats = schedule;
-    let sum = report::run(&s, |_, _| {});
+    let sum = run::run(&s, |_, _| {});
     let maneuvers = sum.uavs.iter().map(|u| u.maneuvers.len()).sum();
     (serde_json::to_string(&sum).unwrap(), maneuvers)
 }

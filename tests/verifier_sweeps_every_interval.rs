@@ -33,7 +33,7 @@ fn a_pass_through_within_the_first_step_is_a_collision() {
     s.steps = 1;
     // the guidance sees it (inside the expanded radius at once is not
     // avoidable in a step): what matters is the verdict
-    let sum = pn_avoid::report::run(&s, |_, _| {});
+    let sum = pn_avoid::run::run(&s, |_, _| {});
     assert_eq!(sum.collisions, 1, "{:?}", sum.encounters);
     let e = &sum.encounters[0];
     assert_eq!(e.verdict, "collision");
@@ -56,7 +56,7 @@ fn a_head_on_pair_swapping_places_in_step_one_is_a_collision() {
     );
     let mut s = scene::parse("t.ron", &text).unwrap();
     s.steps = 1;
-    let sum = pn_avoid::report::run(&s, |_, _| {});
+    let sum = pn_avoid::run::run(&s, |_, _| {});
     assert_eq!(sum.collisions, 1, "{:?}", sum.encounters);
     assert!(sum.encounters[0].min_distance_m < 1e-6);
 }
@@ -188,7 +188,7 @@ fn a_huge_tolerance_set_in_code_cannot_hide_an_overlap() {
           flight_path_deg: 0, radius_m: 5)";
     let mut s = scene::parse("t.ron", &scene_text("", uavs, "")).unwrap();
     s.verify = cfg;
-    let sum = pn_avoid::report::run(&s, |_, _| {});
+    let sum = pn_avoid::run::run(&s, |_, _| {});
     assert_eq!(sum.collisions, 1, "{:?}", sum.encounters);
     assert!((sum.encounters[0].min_clearance_m + 10.0).abs() < 1e-9);
     assert_eq!(sum.verifier.collision_tolerance_max_fraction, 0.01);

@@ -36,7 +36,7 @@ fn the_largest_scene_runs_in_bounded_memory_and_one_more_body_is_refused() {
     assert!(before < 1 << 30, "the refusal itself allocated {before} B");
 
     let sc = scene::parse("worst.ron", &sphere(MAX_BODIES)).unwrap();
-    let summary = pn_avoid::report::run_with(&sc, None, 1, None, |_, _| {}).unwrap();
+    let summary = pn_avoid::run::run_with(&sc, None, 1, None, |_, _| {}).unwrap();
     assert_eq!(summary.uavs.len(), MAX_BODIES);
     let peak = peak_rss().unwrap();
     // measured 3.2 GB (BENCHMARKS.md); 4 GiB is the documented bound

@@ -10,7 +10,7 @@ use clap::{Parser, Subcommand};
 
 #[path = "cli/checks.rs"]
 mod checks;
-use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint};
+use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint, sha256};
 
 #[derive(Parser)]
 #[command(
@@ -70,8 +70,11 @@ enum Command {
         /// Seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
-        /// Run only shard I of K (runs with index ≡ I mod K), e.g. `3/8`;
-        /// combine the shards' directories with `pn-avoid merge`.
+        /// Run only shard I of K (runs with index ≡ I mod K), e.g. `3/8`,
+        /// or `slurm`: the task of a Slurm job array (I from
+        /// SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN, K from
+        /// SLURM_ARRAY_TASK_COUNT); combine the shards' directories with
+        /// `pn-avoid merge`.
         #[arg(long)]
         shard: Option<String>,
         /// Output directory.
@@ -397,7 +400,7 @@ fn check(path: PathBuf, json: bool) -> ExitCode {
 
 fn plot(
     out: &std::path::Path,
-    summary: &pn_avoid::report::Summary,
+    summary: &pn_avoid::run::Summary,
     scene: &pn_avoid::scene::Scene,
     tracks: &[Vec<pn_avoid::report::plots::TrackPoint>],
 ) -> Result<(), Box<dyn std::error::Error>> {
@@ -458,6 +461,11 @@ fn run(
         Ok(s) => s,
         Err(code) => return code,
     };
+    let scene_sha256 = match sha256(&path) {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    let started = std::time::Instant::now();
     let bodies = scene.uavs.len() + scene.obstacles.len();
     eprintln!(
         "{}: {} steps of {} s, {} listed bodies",
@@ -516,17 +524,39 @@ fn run(
     } else {
         every
     };
-    let bar = progress_bar(scene.steps, "steps");
+    // under `until_goals` the step count is only a cap (a run usually
+    // ends well before it): no bar toward it and no eta, the count alone
+    let bar = if scene.until_goals {
+        let bar = indicatif::ProgressBar::new_spinner();
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{{spinner}} [{{elapsed_precise}}] {{pos}} steps (until every goal is reached, at most {})",
+                scene.steps
+            ))
+            .expect("valid template"),
+        );
+        bar
+    } else {
+        progress_bar(scene.steps, "steps")
+    };
     let result =
-        pn_avoid::report::run_with(&scene, sink, every, keep, |step, _| bar.set_position(step));
+        pn_avoid::run::run_with(&scene, sink, every, keep, |step, _| bar.set_position(step));
     bar.finish_and_clear();
-    let summary = match result {
+    let mut summary = match result {
         Ok(s) => s,
         Err(e) => {
             eprintln!("error: writing trajectories: {e}");
             return ExitCode::from(2);
         }
     };
+    summary.provenance = Some(pn_avoid::run::Provenance {
+        pn_avoid_version: env!("CARGO_PKG_VERSION"),
+        git_commit: option_env!("PN_AVOID_GIT_COMMIT"),
+        scene_file: path.display().to_string(),
+        scene_sha256,
+        threads: bevy_tasks::ComputeTaskPool::get().thread_num(),
+        wall_time_s: started.elapsed().as_secs_f64(),
+    });
     if !summary.rejected.is_empty() {
         for r in &summary.rejected {
             eprintln!("error: body refused by the plugin: {r}");
@@ -635,6 +665,40 @@ struct SweepMeta {
     runs_missing: u64,
 }
 
+/// The shard of a Slurm job array task: I = SLURM_ARRAY_TASK_ID −
+/// SLURM_ARRAY_TASK_MIN (arrays need not start at 0), K =
+/// SLURM_ARRAY_TASK_COUNT. An array with a step (`--array=0-9:2`) has
+/// gaps in its IDs that would leave shards unrun: refused, as are missing
+/// or malformed variables.
+fn slurm_shard(var: impl Fn(&str) -> Option<String>) -> Result<(u64, u64), String> {
+    let num = |name: &str| -> Result<u64, String> {
+        let v =
+            var(name).ok_or_else(|| format!("{name} is not set (not in a Slurm job array?)"))?;
+        v.trim()
+            .parse()
+            .map_err(|_| format!("{name}={v:?} is not a whole number"))
+    };
+    let (id, min, count) = (
+        num("SLURM_ARRAY_TASK_ID")?,
+        num("SLURM_ARRAY_TASK_MIN")?,
+        num("SLURM_ARRAY_TASK_COUNT")?,
+    );
+    if let Some(step) = var("SLURM_ARRAY_TASK_STEP").and_then(|s| s.trim().parse::<u64>().ok())
+        && step != 1
+    {
+        return Err(format!(
+            "SLURM_ARRAY_TASK_STEP={step}: use a contiguous array (--array=0-{})",
+            count.saturating_sub(1)
+        ));
+    }
+    match id.checked_sub(min) {
+        Some(i) if i < count => Ok((i, count)),
+        _ => Err(format!(
+            "task {id} is outside the array of {count} tasks from {min}"
+        )),
+    }
+}
+
 fn parse_shard(s: &str) -> Option<(u64, u64)> {
     let (i, k) = s.split_once('/')?;
     let (i, k) = (i.trim().parse().ok()?, k.trim().parse().ok()?);
@@ -729,13 +793,22 @@ fn sweep(
         eprintln!("error: --runs must be in 1..={}", pn_avoid::sweep::MAX_RUNS);
         return ExitCode::from(2);
     }
-    let (i, k) = match shard.as_deref().map(parse_shard) {
+    let (i, k) = match shard.as_deref() {
         None => (0, 1),
-        Some(Some(s)) => s,
-        Some(None) => {
-            eprintln!("error: --shard must be I/K with 0 <= I < K");
-            return ExitCode::from(2);
-        }
+        Some("slurm") => match slurm_shard(|v| std::env::var(v).ok()) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: --shard slurm: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        Some(s) => match parse_shard(s) {
+            Some(s) => s,
+            None => {
+                eprintln!("error: --shard must be I/K with 0 <= I < K, or slurm");
+                return ExitCode::from(2);
+            }
+        },
     };
     let threads = match threads {
         Some(n) => match check_threads(n) {

@@ -10,9 +10,9 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use super::Summary;
+use crate::run::Summary;
 
-pub use super::TrackPoint;
+pub use crate::run::TrackPoint;
 
 static FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
 

@@ -23,6 +23,7 @@ use thiserror::Error;
 use crate::sim::{ObstacleBundle, SimConfig, UavBundle, Verification};
 use crate::verify::VerifyConfig;
 
+pub mod sweep_section;
 mod validate;
 use validate::validate;
 
@@ -170,6 +171,15 @@ pub struct UavSpec {
     /// Goal waypoint, m (default none: hold course after a manoeuvre).
     #[serde(default)]
     pub goal_m: Option<(f64, f64, f64)>,
+    /// Whether it avoids (default true). `false`: a non-cooperative
+    /// intruder that flies its course (to its goal, or straight on)
+    /// through everything; the others still see and avoid it.
+    #[serde(default = "yes")]
+    pub avoids: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// One obstacle.
@@ -347,7 +357,7 @@ pub struct SceneFile {
     pub generators: Vec<GeneratorSpec>,
     /// Ranges for `pn-avoid sweep` ([`crate::sweep`]).
     #[serde(default)]
-    pub sweep: Option<crate::sweep::SweepSpec>,
+    pub sweep: Option<sweep_section::SweepSpec>,
 }
 
 /// Entities with their names.
@@ -371,7 +381,7 @@ pub struct Scene {
     /// Obstacles: name and bundle (generated ones included).
     pub obstacles: Vec<(String, ObstacleBundle)>,
     /// The sweep ranges, if the scene has a `sweep` section.
-    pub sweep: Option<crate::sweep::Sweep>,
+    pub sweep: Option<sweep_section::Sweep>,
 }
 
 /// Reads, parses and validates a scene file. The read itself is bounded

@@ -290,6 +290,9 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         if let Some(goal) = u.goal_m {
             uav = uav.with_goal(finite3(&u.name, "goal_m", goal)?);
         }
+        if !u.avoids {
+            uav = uav.without_avoidance();
+        }
         let flight = Flight {
             speed,
             heading: u.heading_deg.to_radians(),

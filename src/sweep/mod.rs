@@ -17,175 +17,14 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::report;
+use crate::run;
 use crate::scene::Scene;
-use crate::sim::limits::{MAX_SPEED, MIN_UAV_SPEED};
+pub use crate::scene::sweep_section::{SpecError, Sweep, SweepGain, SweepSpec};
 use crate::sim::scenarios::SplitMix64;
 use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
 
 /// Most runs in one sweep.
 pub const MAX_RUNS: u64 = 100_000_000;
-
-/// How each run's N is drawn.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
-pub enum SweepGain {
-    /// `N = N_min + f (N_max − N_min)` at the manoeuvre's start, f uniform
-    /// in the range: [0, 1] stays inside the bounds, below 0 or above 1
-    /// leaves them (N never below the law's 2).
-    Fraction(f64, f64),
-    /// A fixed N, uniform in the range (each > 2).
-    Fixed(f64, f64),
-}
-
-/// The ranges a sweep draws from (uniformly), as written in a scene's
-/// `sweep` section.
-#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
-pub struct SweepSpec {
-    /// UAV speed, m/s.
-    pub speed_mps: (f64, f64),
-    /// UAV heading, degrees.
-    pub heading_deg: (f64, f64),
-    /// UAV flight-path angle, degrees (within ±90).
-    pub flight_path_deg: (f64, f64),
-    /// Initial distance UAV–obstacle centre, m.
-    pub distance_m: (f64, f64),
-    /// Obstacle radius, m.
-    pub obstacle_radius_m: (f64, f64),
-    /// Obstacle speed, m/s (default still).
-    #[serde(default)]
-    pub obstacle_speed_mps: Option<(f64, f64)>,
-    /// Elevation of the obstacle's velocity, degrees (default ±30).
-    #[serde(default)]
-    pub obstacle_elevation_deg: Option<(f64, f64)>,
-    /// Fraction of runs with a still obstacle when obstacles move (default 0.5).
-    #[serde(default)]
-    pub still_fraction: Option<f64>,
-    /// Angle between line of sight and relative velocity, as a fraction of
-    /// the cone's half-angle (default 0–0.9: always on a collision course).
-    #[serde(default)]
-    pub aim_offset: Option<(f64, f64)>,
-    /// The gain (default `Fraction(0, 1)`: inside the bounds).
-    #[serde(default)]
-    pub gain: Option<SweepGain>,
-    /// UAV radius, m (default 0).
-    #[serde(default)]
-    pub uav_radius_m: Option<f64>,
-}
-
-/// Why a sweep section is invalid: the field and what is wrong.
-pub type SpecError = (&'static str, String);
-
-/// A validated sweep, SI and radians.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sweep {
-    speed: (f64, f64),
-    heading: (f64, f64),
-    flight_path: (f64, f64),
-    distance: (f64, f64),
-    obstacle_radius: (f64, f64),
-    obstacle_speed: (f64, f64),
-    obstacle_elevation: (f64, f64),
-    still_fraction: f64,
-    aim_offset: (f64, f64),
-    gain: SweepGain,
-    uav_radius: f64,
-    /// The UAV's maximum overload, g (the scene's guidance default).
-    pub max_overload: f64,
-}
-
-fn range(field: &'static str, r: (f64, f64), min: f64, max: f64) -> Result<(f64, f64), SpecError> {
-    if !(r.0.is_finite() && r.1.is_finite()) || r.0 > r.1 || r.0 < min || r.1 > max {
-        return Err((
-            field,
-            format!("must be a finite range lo <= hi within [{min}, {max}], got {r:?}"),
-        ));
-    }
-    Ok(r)
-}
-
-impl SweepSpec {
-    /// Validates the ranges.
-    pub fn validate(&self) -> Result<Sweep, SpecError> {
-        let deg = |r: (f64, f64)| (r.0.to_radians(), r.1.to_radians());
-        let speed = range("speed_mps", self.speed_mps, MIN_UAV_SPEED, MAX_SPEED)?;
-        let heading = deg(range("heading_deg", self.heading_deg, -1e6, 1e6)?);
-        let flight_path = deg(range("flight_path_deg", self.flight_path_deg, -90.0, 90.0)?);
-        let distance = range("distance_m", self.distance_m, f64::MIN_POSITIVE, 1e8)?;
-        let obstacle_radius = range(
-            "obstacle_radius_m",
-            self.obstacle_radius_m,
-            f64::MIN_POSITIVE,
-            1e8,
-        )?;
-        let uav_radius = self.uav_radius_m.unwrap_or(0.0);
-        if !(uav_radius.is_finite() && uav_radius >= 0.0) {
-            return Err(("uav_radius_m", format!("must be >= 0, got {uav_radius}")));
-        }
-        if obstacle_radius.1 + uav_radius >= distance.0 {
-            return Err((
-                "distance_m",
-                format!(
-                    "the nearest start ({} m) must be outside the largest R_p ({} m)",
-                    distance.0,
-                    obstacle_radius.1 + uav_radius
-                ),
-            ));
-        }
-        let obstacle_speed = range(
-            "obstacle_speed_mps",
-            self.obstacle_speed_mps.unwrap_or((0.0, 0.0)),
-            0.0,
-            MAX_SPEED,
-        )?;
-        let obstacle_elevation = deg(range(
-            "obstacle_elevation_deg",
-            self.obstacle_elevation_deg.unwrap_or((-30.0, 30.0)),
-            -90.0,
-            90.0,
-        )?);
-        let still_fraction = self.still_fraction.unwrap_or(0.5);
-        if !(0.0..=1.0).contains(&still_fraction) {
-            return Err((
-                "still_fraction",
-                format!("must be in [0, 1], got {still_fraction}"),
-            ));
-        }
-        let aim_offset = range(
-            "aim_offset",
-            self.aim_offset.unwrap_or((0.0, 0.9)),
-            0.0,
-            10.0,
-        )?;
-        let gain = self.gain.unwrap_or(SweepGain::Fraction(0.0, 1.0));
-        match gain {
-            SweepGain::Fraction(lo, hi) => {
-                range("gain", (lo, hi), -1e3, 1e3)?;
-            }
-            SweepGain::Fixed(lo, hi) => {
-                let r = (lo, hi);
-                range("gain", r, crate::guidance::GAIN_LOWER_BOUND, 1e6)?;
-                if r.0 <= crate::guidance::GAIN_LOWER_BOUND {
-                    return Err(("gain", format!("fixed N must be > 2, got {r:?}")));
-                }
-            }
-        }
-        Ok(Sweep {
-            speed,
-            heading,
-            flight_path,
-            distance,
-            obstacle_radius,
-            obstacle_speed,
-            obstacle_elevation,
-            still_fraction,
-            aim_offset,
-            gain,
-            uav_radius,
-            max_overload: 5.0,
-        })
-    }
-}
 
 /// One run's drawn inputs.
 #[derive(Debug, Clone, PartialEq)]
@@ -319,7 +158,7 @@ pub struct RunRecord {
 pub fn run_one(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> RunRecord {
     let (s, d) = encounter(scene, sweep, seed, index);
     let rp = d.obstacle_radius + sweep.uav_radius;
-    let summary = report::run(&s, |_, _| {});
+    let summary = run::run(&s, |_, _| {});
     record(index, &d, rp, &summary)
 }
 
@@ -359,7 +198,7 @@ fn encounter(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> (Scene, Dra
     (s, d)
 }
 
-fn record(index: u64, d: &Draw, rp: f64, summary: &report::Summary) -> RunRecord {
+fn record(index: u64, d: &Draw, rp: f64, summary: &run::Summary) -> RunRecord {
     let u = &summary.uavs[0];
     let m = u.maneuvers.first();
     let n = m.map_or(f64::NAN, |m| m.gain_n);
@@ -533,6 +372,10 @@ pub struct Aggregate {
     pub runs: u64,
     /// Collisions / runs.
     pub collision_rate: f64,
+    /// The 95 % Wilson score interval of the collision rate, [lo, hi]:
+    /// with 0 collisions in n runs the rate is below hi ≈ 3.84 / n at 95 %
+    /// confidence, not 0.
+    pub collision_rate_95: [f64; 2],
     /// All runs.
     pub all: Counts,
     /// Runs inside the guaranteed envelope (N_min <= N <= N_max).
@@ -557,6 +400,29 @@ pub struct Aggregate {
     /// Counts of clearance / R_p in the bins [edge k, edge k+1) of
     /// [`HISTOGRAM_EDGES`] (the last bin: ≥ 1).
     pub clearance_histogram: Vec<u64>,
+    /// The lower edge of each bin of `clearance_histogram`, a fraction of
+    /// R_p (`null`: −∞); a bin ends where the next begins, the last one
+    /// has no end.
+    pub clearance_histogram_edges: Vec<Option<f64>>,
+}
+
+/// The z of a two-sided 95 % interval.
+const Z_95: f64 = 1.959_963_984_540_054;
+
+/// The Wilson score interval of a proportion of `k` in `n` at two-sided
+/// confidence given by `z` ([0, 1] when n = 0): unlike the normal
+/// approximation it stays inside [0, 1] and is not empty at k = 0.
+pub fn wilson_interval(k: u64, n: u64, z: f64) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let (k, n) = (k as f64, n as f64);
+    let p = k / n;
+    let z2 = z * z;
+    let d = 1.0 + z2 / n;
+    let centre = (p + z2 / (2.0 * n)) / d;
+    let half = z / d * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
 
 /// Aggregates records (in any order: the result depends only on the set).
@@ -588,6 +454,7 @@ pub fn aggregate(scene: &str, seed: u64, records: &[RunRecord]) -> Aggregate {
         } else {
             0.0
         },
+        collision_rate_95: wilson_interval(all.collisions, all.runs, Z_95),
         horizontal: sorted.iter().filter(|r| r.plane == "horizontal").count() as u64,
         vertical: sorted.iter().filter(|r| r.plane == "vertical").count() as u64,
         moving_obstacle: sorted.iter().filter(|r| r.obstacle_speed_mps > 0.0).count() as u64,
@@ -599,6 +466,10 @@ pub fn aggregate(scene: &str, seed: u64, records: &[RunRecord]) -> Aggregate {
         inside_bounds: inside,
         outside_bounds: outside,
         clearance_histogram: hist,
+        clearance_histogram_edges: HISTOGRAM_EDGES
+            .iter()
+            .map(|&e| e.is_finite().then_some(e))
+            .collect(),
     }
 }
 
@@ -766,4 +637,37 @@ pub fn merge(shards: Vec<Vec<RunRecord>>) -> Result<Vec<RunRecord>, String> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_matches_published_values() {
+        // Wilson (1927) at 95 %: 0 of 10 is [0, 0.2775], 5 of 10
+        // [0.2366, 0.7634], 10 of 10 [0.7225, 1]
+        let close = |a: [f64; 2], b: [f64; 2]| {
+            assert!(
+                (a[0] - b[0]).abs() < 5e-5 && (a[1] - b[1]).abs() < 5e-5,
+                "{a:?} vs {b:?}"
+            );
+        };
+        close(wilson_interval(0, 10, Z_95), [0.0, 0.2775]);
+        close(wilson_interval(5, 10, Z_95), [0.2366, 0.7634]);
+        close(wilson_interval(10, 10, Z_95), [0.7225, 1.0]);
+        // no collisions in 100 000 runs: below 3.84e-5, not "0"
+        let [lo, hi] = wilson_interval(0, 100_000, Z_95);
+        assert_eq!(lo, 0.0);
+        assert!((hi - Z_95 * Z_95 / 100_000.0).abs() < 1e-8, "{hi}");
+        assert_eq!(wilson_interval(0, 0, Z_95), [0.0, 1.0]);
+        // the interval holds the rate and narrows with n
+        for (k, n) in [(1, 7), (3, 1000), (999, 1000)] {
+            let [lo, hi] = wilson_interval(k, n, Z_95);
+            let p = k as f64 / n as f64;
+            assert!(lo <= p && p <= hi);
+            let [lo2, hi2] = wilson_interval(k * 100, n * 100, Z_95);
+            assert!(hi2 - lo2 < hi - lo);
+        }
+    }
 }

@@ -56,9 +56,8 @@ pub fn create_output(p: &Path) -> Result<std::fs::File, ExitCode> {
     })
 }
 
-/// The scene file's fingerprint for `sweep.json`: FNV-1a over its bytes
-/// (read bounded, as the loader reads them).
-pub fn fingerprint(path: &Path) -> Result<String, ExitCode> {
+/// The scene file's bytes, read bounded as the loader reads them.
+fn scene_bytes(path: &Path) -> Result<Vec<u8>, ExitCode> {
     use std::io::Read;
     let mut bytes = Vec::new();
     std::fs::File::open(path)
@@ -70,6 +69,19 @@ pub fn fingerprint(path: &Path) -> Result<String, ExitCode> {
             eprintln!("error: {}: {e}", path.display());
             ExitCode::from(2)
         })?;
+    Ok(bytes)
+}
+
+/// SHA-256 of the scene file's bytes, hex (`summary.json`'s provenance).
+pub fn sha256(path: &Path) -> Result<String, ExitCode> {
+    use sha2::Digest;
+    let digest = sha2::Sha256::digest(scene_bytes(path)?);
+    Ok(digest.iter().map(|b| format!("{b:02x}")).collect())
+}
+
+/// The scene file's fingerprint for `sweep.json`: FNV-1a over its bytes.
+pub fn fingerprint(path: &Path) -> Result<String, ExitCode> {
+    let bytes = scene_bytes(path)?;
     let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
     });

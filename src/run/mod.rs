@@ -1,0 +1,503 @@
+//! Running a scene: the plugin world built from a scene, stepped to the
+//! end, and the run summarised from the plugin's records and the
+//! verifier's ([`Summary`]); the trajectories written on the way. The
+//! CLI's reports ([`crate::report`]) and the sweeps ([`crate::sweep`]) both
+//! run scenes through here.
+
+use std::collections::HashMap;
+
+use bevy_ecs::prelude::*;
+use serde::Serialize;
+
+use crate::scene::Scene;
+use crate::sim::{
+    Flight, Guidance, Mode, Motion, SimEventKind, SimLog, Uav, Verification, install,
+};
+
+/// One recorded sample of one UAV (the figures' input, `plots`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPoint {
+    /// Time, s.
+    pub t: f64,
+    /// Position, m.
+    pub position: [f64; 3],
+    /// Heading, degrees.
+    pub heading_deg: f64,
+    /// Avoidance-vector angle θ, degrees, during a manoeuvre.
+    pub theta_deg: Option<f64>,
+    /// Commanded normal overload, g.
+    pub overload_g: f64,
+}
+
+/// One manoeuvre in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ManeuverSummary {
+    /// The threat's name.
+    pub threat: String,
+    /// Start time, s.
+    pub start_s: f64,
+    /// "horizontal" or "vertical".
+    pub plane: &'static str,
+    /// "left", "right", "up" or "down".
+    pub side: &'static str,
+    /// Navigation gain N.
+    pub gain_n: f64,
+    /// N_min of the encounter when the manoeuvre started.
+    pub n_min: Option<f64>,
+    /// N_max of the encounter when the manoeuvre started (`null`: unbounded).
+    pub n_max: Option<f64>,
+    /// First time |η| reached the convergence tolerance, s (`null`: never).
+    pub converged_s: Option<f64>,
+    /// First time the law stopped because the straight relative line
+    /// already missed R_p, s (`null`: never). Not convergence: |η| can
+    /// still be above the tolerance then.
+    pub cleared_s: Option<f64>,
+    /// End time, s (`null`: still under way when the run ended).
+    pub end_s: Option<f64>,
+    /// Why it ended: "passed", "lost", "replaced", "goal_reached"
+    /// (`null`: still under way).
+    pub end_reason: Option<&'static str>,
+}
+
+/// One UAV in the summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct UavSummary {
+    /// Name.
+    pub name: String,
+    /// Final position, m.
+    pub final_position_m: [f64; 3],
+    /// Final heading, degrees.
+    pub final_heading_deg: f64,
+    /// Final flight-path angle, degrees.
+    pub final_flight_path_deg: f64,
+    /// Final speed, m/s.
+    pub final_speed_mps: f64,
+    /// Peak commanded normal overload, g.
+    pub peak_overload_g: f64,
+    /// Its time, s.
+    pub peak_overload_time_s: f64,
+    /// Steps in which the demanded overload exceeded the maximum (the
+    /// command was saturated).
+    pub saturated_steps: u64,
+    /// Reached its goal (`null` without a goal).
+    pub reached_goal: Option<bool>,
+    /// Its manoeuvres.
+    pub maneuvers: Vec<ManeuverSummary>,
+}
+
+/// One encounter in the summary (from the verifier).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct EncounterSummary {
+    /// The UAV.
+    pub uav: String,
+    /// The other body.
+    pub other: String,
+    /// Minimum centre distance, m.
+    pub min_distance_m: f64,
+    /// Minimum surface gap, m (negative: penetration).
+    pub min_clearance_m: f64,
+    /// Time of the minimum, s.
+    pub time_s: f64,
+    /// "collision", "tangent_miss" or "clear_miss".
+    pub verdict: &'static str,
+    /// Flying straight on from first sight, they would have collided.
+    pub would_have_collided: Option<bool>,
+    /// The UAV's position at the minimum, m.
+    pub uav_position_m: [f64; 3],
+}
+
+/// The verifier's thresholds that decided the verdicts (written into the
+/// summary, so a reader knows what "collision" meant for this run).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct VerifierSettings {
+    /// Pairs whose surfaces came this close are encounters, m.
+    pub radius_m: f64,
+    /// Configured collision tolerance, m.
+    pub collision_tolerance_m: f64,
+    /// The applied tolerance never exceeds this fraction of a pair's
+    /// summed radii.
+    pub collision_tolerance_max_fraction: f64,
+    /// Tangent band applied, a fraction of the summed radii.
+    pub tangent_band: f64,
+    /// Whether the verifier observed the run (always true for the CLI).
+    pub enabled: bool,
+}
+
+/// The version of `summary.json`'s layout: raised when a field changes
+/// meaning or is removed (new fields keep it).
+pub const SUMMARY_SCHEMA_VERSION: u32 = 2;
+
+/// The first questions about a run, answered at the top of the summary
+/// (so that a large `summary.json` need not be read through).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct KeyFigures {
+    /// Encounters the verifier judged collisions.
+    pub collisions: usize,
+    /// Encounters judged tangent misses.
+    pub tangent_misses: usize,
+    /// Encounters in all (pairs that came within the verification radius).
+    pub encounters: usize,
+    /// The encounter of least clearance (`null` without encounters).
+    pub closest: Option<Closest>,
+    /// UAVs in the scene.
+    pub uavs: usize,
+    /// Manoeuvres started, all UAVs.
+    pub maneuvers: usize,
+    /// Steps at the overload limit, all UAVs.
+    pub saturated_steps: u64,
+    /// UAVs with a goal, and how many reached it.
+    pub goals: usize,
+    /// UAVs that reached their goal.
+    pub goals_reached: usize,
+}
+
+/// The closest encounter of a run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Closest {
+    /// The UAV.
+    pub uav: String,
+    /// The other body.
+    pub other: String,
+    /// Minimum surface gap (negative: penetration), m.
+    pub min_clearance_m: f64,
+    /// Its time, s.
+    pub time_s: f64,
+    /// The verdict.
+    pub verdict: &'static str,
+}
+
+/// Where a summary came from (filled by the command line, which knows the
+/// file; `null` for a run through the library).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Provenance {
+    /// pn-avoid's version.
+    pub pn_avoid_version: &'static str,
+    /// The git commit it was built from, when known at build time.
+    pub git_commit: Option<&'static str>,
+    /// The scene file as given.
+    pub scene_file: String,
+    /// SHA-256 of the scene file's bytes, hex.
+    pub scene_sha256: String,
+    /// Worker threads.
+    pub threads: usize,
+    /// Wall-clock time of the run, s (the one field that differs between
+    /// two runs of the same scene, with `threads`).
+    pub wall_time_s: f64,
+}
+
+/// The run's summary.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// [`SUMMARY_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// Scene name.
+    pub scene: String,
+    /// The key figures.
+    pub key: KeyFigures,
+    /// Where it came from.
+    pub provenance: Option<Provenance>,
+    /// The verifier's thresholds.
+    pub verifier: VerifierSettings,
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Steps run.
+    pub steps: u64,
+    /// Final time, s.
+    pub t_end_s: f64,
+    /// Encounters the verifier judged collisions.
+    pub collisions: usize,
+    /// Bodies the plugin refused at spawn, with the reason (empty for a
+    /// validated scene; the CLI exits 2 when it is not, since a refused
+    /// body was never simulated or verified).
+    pub rejected: Vec<String>,
+    /// UAVs.
+    pub uavs: Vec<UavSummary>,
+    /// Encounters.
+    pub encounters: Vec<EncounterSummary>,
+}
+
+/// A time on the step grid (or refined between samples) as it would be
+/// written: rounded to 12 significant digits, so that step × dt prints as
+/// `43.4`, not `43.400000000000006`. Far below any figure's resolution
+/// (steps are at least 10⁻⁹ of a run of 10⁸ steps apart).
+pub fn tidy_time(t: f64) -> f64 {
+    if t == 0.0 || !t.is_finite() {
+        return t;
+    }
+    format!("{t:.11e}").parse().unwrap_or(t)
+}
+
+/// Runs a scene to its end (its duration, or until every goal is reached
+/// when `until_goals`), calling `progress(step, steps)` after each step.
+pub fn run(scene: &Scene, progress: impl FnMut(u64, u64)) -> Summary {
+    run_with(scene, None, 1, None, progress).expect("no trajectory writer, no I/O error")
+}
+
+/// Header of `trajectories.csv`.
+pub const TRAJECTORY_HEADER: &str = "t_s,name,x_m,y_m,z_m,speed_mps,heading_deg,flight_path_deg,theta_deg,eta_deg,overload_g,mode\n";
+
+/// [`run`], also writing one `trajectories.csv` row per UAV every `every`
+/// steps (at least 1) to `trajectory` (header [`TRAJECTORY_HEADER`]): the
+/// state at time t and the command computed from it (θ, η and overload of
+/// the manoeuvre, empty when there is none), until the UAV arrives.
+pub fn run_with(
+    scene: &Scene,
+    mut trajectory: Option<&mut dyn std::io::Write>,
+    every: u64,
+    mut tracks: Option<&mut Vec<Vec<TrackPoint>>>,
+    mut progress: impl FnMut(u64, u64),
+) -> std::io::Result<Summary> {
+    let every = every.max(1);
+    // a CSV writer quotes what needs quoting (a name with a comma, a quote
+    // or a line break cannot forge rows)
+    let mut trajectory = trajectory
+        .take()
+        .map(|w| csv::WriterBuilder::new().has_headers(false).from_writer(w));
+    if let Some(w) = trajectory.as_mut() {
+        w.write_record(TRAJECTORY_HEADER.trim_end().split(','))
+            .map_err(csv_io)?;
+    }
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    install(&mut world, &mut schedule, scene.config.clone()).expect("validated scene settings");
+    // with one worker thread there is nothing to run in parallel: the
+    // single-threaded executor (and no contention when many runs share
+    // the one-thread pool, as in sweeps)
+    if bevy_tasks::ComputeTaskPool::get().thread_num() <= 1 {
+        schedule.set_executor(bevy_ecs::schedule::SingleThreadedExecutor::new());
+    }
+    let (uavs, obstacles) = scene.spawn(&mut world);
+    let name_of: HashMap<Entity, String> = uavs
+        .iter()
+        .chain(obstacles.iter())
+        .map(|(n, e)| (*e, n.clone()))
+        .collect();
+    let mut peak: HashMap<Entity, (f64, f64, u64)> =
+        uavs.iter().map(|(_, e)| (*e, (0.0, 0.0, 0))).collect();
+    let dt = scene.config.dt;
+    let mut steps = 0;
+    let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
+    while steps < scene.steps {
+        let record = (trajectory.is_some() || tracks.is_some()) && steps % every == 0;
+        if record {
+            before.clear();
+            before.extend(uavs.iter().map(|(_, e)| {
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                (
+                    *world.get::<Motion>(*e).expect("UAV has Motion"),
+                    *world.get::<Flight>(*e).expect("UAV has Flight"),
+                    g.mode == Mode::Arrived,
+                )
+            }));
+        }
+        schedule.run(&mut world);
+        if let Some(tr) = tracks.as_mut().filter(|_| record) {
+            tr.resize(uavs.len(), Vec::new());
+            for (k, ((_, e), (m, f, arrived))) in uavs.iter().zip(&before).enumerate() {
+                if *arrived {
+                    continue;
+                }
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                tr[k].push(TrackPoint {
+                    t: steps as f64 * dt,
+                    position: m.position.to_array(),
+                    heading_deg: f.heading.to_degrees(),
+                    theta_deg: g.theta.map(f64::to_degrees),
+                    overload_g: g.overload,
+                });
+            }
+        }
+        if let Some(w) = trajectory.as_mut().filter(|_| record) {
+            let t0 = tidy_time(steps as f64 * dt);
+            let deg = |x: Option<f64>| x.map_or(String::new(), |v| v.to_degrees().to_string());
+            for ((n, e), (m, f, arrived)) in uavs.iter().zip(&before) {
+                if *arrived {
+                    continue;
+                }
+                let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+                let p = m.position;
+                w.write_record([
+                    t0.to_string(),
+                    n.clone(),
+                    p.x.to_string(),
+                    p.y.to_string(),
+                    p.z.to_string(),
+                    f.speed.to_string(),
+                    f.heading.to_degrees().to_string(),
+                    f.flight_path.to_degrees().to_string(),
+                    deg(g.theta),
+                    deg(g.eta),
+                    g.overload.to_string(),
+                    format!("{:?}", g.mode),
+                ])
+                .map_err(csv_io)?;
+            }
+        }
+        steps += 1;
+        let t = steps as f64 * dt;
+        let mut all_arrived = true;
+        let mut any_goal = false;
+        for (_, e) in &uavs {
+            let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+            let p = peak.get_mut(e).expect("tracked");
+            if g.overload > p.0 {
+                (p.0, p.1) = (g.overload, t - dt);
+            }
+            p.2 += u64::from(g.saturated);
+            if world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some()) {
+                any_goal = true;
+                all_arrived &= g.mode == Mode::Arrived;
+            }
+        }
+        progress(steps, scene.steps);
+        if scene.until_goals && any_goal && all_arrived {
+            break;
+        }
+    }
+
+    if let Some(w) = trajectory.as_mut() {
+        w.flush()?;
+    }
+    // manoeuvres from the log
+    let mut maneuvers: HashMap<Entity, Vec<ManeuverSummary>> = HashMap::new();
+    let mut rejected = Vec::new();
+    let name = |e: &Entity| name_of.get(e).cloned().unwrap_or_else(|| format!("{e}"));
+    for ev in &world.resource::<SimLog>().events {
+        let list = maneuvers.entry(ev.entity).or_default();
+        match &ev.kind {
+            SimEventKind::Rejected(e) => rejected.push(format!("{}: {e}", name(&ev.entity))),
+            SimEventKind::ManeuverStarted {
+                threat,
+                side,
+                gain,
+                n_min,
+                n_max,
+                ..
+            } => list.push(ManeuverSummary {
+                threat: name(threat),
+                start_s: tidy_time(ev.time),
+                plane: side.plane().name(),
+                side: side.name(),
+                gain_n: *gain,
+                n_min: *n_min,
+                n_max: *n_max,
+                converged_s: None,
+                cleared_s: None,
+                end_s: None,
+                end_reason: None,
+            }),
+            SimEventKind::Converged { .. } => {
+                if let Some(m) = list.last_mut() {
+                    m.converged_s.get_or_insert(tidy_time(ev.time));
+                }
+            }
+            SimEventKind::Cleared { .. } => {
+                if let Some(m) = list.last_mut() {
+                    m.cleared_s.get_or_insert(tidy_time(ev.time));
+                }
+            }
+            SimEventKind::ManeuverEnded { reason, .. } => {
+                if let Some(m) = list.last_mut()
+                    && m.end_s.is_none()
+                {
+                    m.end_s = Some(tidy_time(ev.time));
+                    m.end_reason = Some(reason.name());
+                }
+            }
+            _ => {}
+        }
+    }
+    let mut uav_summaries = Vec::with_capacity(uavs.len());
+    for (n, e) in &uavs {
+        let m = world.get::<Motion>(*e).expect("UAV has Motion");
+        let f = world.get::<Flight>(*e).expect("UAV has Flight");
+        let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
+        let has_goal = world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some());
+        let (po, pt, saturated_steps) = peak[e];
+        uav_summaries.push(UavSummary {
+            name: n.clone(),
+            final_position_m: m.position.to_array(),
+            final_heading_deg: f.heading.to_degrees(),
+            final_flight_path_deg: f.flight_path.to_degrees(),
+            final_speed_mps: f.speed,
+            peak_overload_g: po,
+            peak_overload_time_s: tidy_time(pt),
+            saturated_steps,
+            reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
+            maneuvers: maneuvers.remove(e).unwrap_or_default(),
+        });
+    }
+    let by_bits: HashMap<u64, String> = name_of
+        .iter()
+        .map(|(e, n)| (e.to_bits(), n.clone()))
+        .collect();
+    let v = &world.resource::<Verification>().verifier;
+    let encounters: Vec<EncounterSummary> = v
+        .records()
+        .iter()
+        .map(|r| EncounterSummary {
+            uav: by_bits.get(&r.uav).cloned().unwrap_or_default(),
+            other: by_bits.get(&r.other).cloned().unwrap_or_default(),
+            min_distance_m: r.min_distance,
+            min_clearance_m: r.min_clearance,
+            time_s: tidy_time(r.time),
+            verdict: r.verdict.name(),
+            would_have_collided: r.would_have_collided,
+            uav_position_m: r.positions.0.to_array(),
+        })
+        .collect();
+    let verification = world.resource::<Verification>();
+    let vc = verification.verifier.config;
+    let count = |v: &str| encounters.iter().filter(|e| e.verdict == v).count();
+    let key = KeyFigures {
+        collisions: v.collisions(),
+        tangent_misses: count(crate::verify::Verdict::TangentMiss.name()),
+        encounters: encounters.len(),
+        closest: encounters
+            .iter()
+            .min_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m))
+            .map(|e| Closest {
+                uav: e.uav.clone(),
+                other: e.other.clone(),
+                min_clearance_m: e.min_clearance_m,
+                time_s: e.time_s,
+                verdict: e.verdict,
+            }),
+        uavs: uav_summaries.len(),
+        maneuvers: uav_summaries.iter().map(|u| u.maneuvers.len()).sum(),
+        saturated_steps: uav_summaries.iter().map(|u| u.saturated_steps).sum(),
+        goals: uav_summaries
+            .iter()
+            .filter(|u| u.reached_goal.is_some())
+            .count(),
+        goals_reached: uav_summaries
+            .iter()
+            .filter(|u| u.reached_goal == Some(true))
+            .count(),
+    };
+    Ok(Summary {
+        schema_version: SUMMARY_SCHEMA_VERSION,
+        scene: scene.name.clone(),
+        key,
+        provenance: None,
+        verifier: VerifierSettings {
+            radius_m: vc.radius,
+            collision_tolerance_m: vc.collision_tolerance,
+            collision_tolerance_max_fraction: crate::verify::MAX_TOLERANCE_FRACTION,
+            tangent_band: vc.tangent_band_applied(),
+            enabled: verification.enabled,
+        },
+        dt_s: dt,
+        steps,
+        t_end_s: tidy_time(steps as f64 * dt),
+        collisions: v.collisions(),
+        rejected,
+        uavs: uav_summaries,
+        encounters,
+    })
+}
+
+/// A CSV error as an I/O error (what the writers return).
+fn csv_io(e: csv::Error) -> std::io::Error {
+    std::io::Error::other(e)
+}
