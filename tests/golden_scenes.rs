@@ -200,3 +200,8 @@ fn sweep_single() {
 fn sweep_outside() {
     check("sweep_outside.ron");
 }
+
+#[test]
+fn intruder() {
+    check("intruder.ron");
+}
