@@ -504,3 +504,87 @@ fn summary_is_byte_identical_across_thread_counts() {
     );
     let _ = std::fs::remove_dir_all(base);
 }
+
+/// `pn-avoid compare`: a run against itself is "no change" (exit 0); the
+/// paper's N = 165 against N = 2.6 differs in its closest clearance and
+/// in the UAV's peak overload (exit 1); a missing or foreign file exits 2.
+#[test]
+fn compare_shows_what_changed_between_two_runs() {
+    let base = std::env::temp_dir().join(format!("pn-avoid-compare-{}", std::process::id()));
+    let run = |scene: &str, dir: &Path| {
+        let st = Command::new(BIN)
+            .args([
+                "run",
+                scene,
+                "--no-plots",
+                "--trajectory-every",
+                "0",
+                "--out",
+            ])
+            .arg(dir)
+            .output()
+            .unwrap();
+        assert_eq!(
+            st.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&st.stderr)
+        );
+    };
+    let (a, b) = (base.join("n165"), base.join("n2_6"));
+    run("scenes/paper_n165.ron", &a);
+    run("scenes/paper_n2_6.ron", &b);
+    let compare = |x: &Path, y: &Path, json: bool| {
+        let mut c = Command::new(BIN);
+        c.arg("compare").arg(x).arg(y);
+        if json {
+            c.arg("--json");
+        }
+        let o = c.output().unwrap();
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stdout).to_string(),
+            String::from_utf8_lossy(&o.stderr).to_string(),
+        )
+    };
+    let (code, out, _) = compare(&a, &a.join("summary.json"), false);
+    assert_eq!(code, Some(0), "{out}");
+    assert!(
+        out.contains("no change") && out.contains("UAVs whose outcome changed: 0"),
+        "{out}"
+    );
+
+    let (code, out, _) = compare(&a, &b, false);
+    assert_eq!(code, Some(1), "{out}");
+    assert!(out.contains("(different scene files)"), "{out}");
+    let (code, out, _) = compare(&a, &b, true);
+    assert_eq!(code, Some(1));
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["same"], false);
+    let fig = |name: &str| {
+        v["figures"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["figure"] == name)
+            .unwrap()
+            .clone()
+    };
+    assert_eq!(fig("collisions")["change"], "");
+    assert_ne!(fig("closest clearance, m")["change"], "");
+    let changed = v["uavs_changed"].as_array().unwrap();
+    assert_eq!(changed.len(), 1);
+    assert_eq!(changed[0]["uav"], "uav");
+    assert_ne!(
+        changed[0]["a"]["peak_overload_g"],
+        changed[0]["b"]["peak_overload_g"]
+    );
+
+    let (code, _, err) = compare(&a, &base.join("missing"), false);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("missing"), "{err}");
+    let (code, _, err) = compare(&a, Path::new("scenes/paper_n165.ron"), false);
+    assert_eq!(code, Some(2));
+    assert!(err.contains("not JSON"), "{err}");
+    let _ = std::fs::remove_dir_all(base);
+}

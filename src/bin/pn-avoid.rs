@@ -10,6 +10,8 @@ use clap::{Parser, Subcommand};
 
 #[path = "cli/checks.rs"]
 mod checks;
+#[path = "cli/compare.rs"]
+mod compare;
 use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint, sha256};
 
 #[derive(Parser)]
@@ -105,6 +107,18 @@ enum Command {
         #[arg(long)]
         allow_partial: bool,
     },
+    /// The key figures of two runs side by side, and the UAVs whose
+    /// outcome changed. Exit 0 when nothing changed, 1 when something did,
+    /// 2 on bad input.
+    Compare {
+        /// Run A: its output directory or its summary.json.
+        a: PathBuf,
+        /// Run B: its output directory or its summary.json.
+        b: PathBuf,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// N_min, N_max and t_max for one UAV against one obstacle.
     Gains {
         /// UAV speed, m/s.
@@ -184,6 +198,7 @@ fn main() -> ExitCode {
             run(scene, out, summary, trajectory_every, no_plots)
         }
         Command::Check { scene, json } => check(scene, json),
+        Command::Compare { a, b, json } => compare::compare(&a, &b, json),
         Command::Gains {
             speed_mps,
             heading_deg,
