@@ -422,7 +422,19 @@ pub fn wilson_interval(k: u64, n: u64, z: f64) -> [f64; 2] {
     let d = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / d;
     let half = z / d * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
-    [(centre - half).max(0.0), (centre + half).min(1.0)]
+    // at k = 0 (k = n) the bound is exactly 0 (1); the subtraction of two
+    // equal terms would leave a rounding residue (2e-19)
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    [lo, hi]
 }
 
 /// Aggregates records (in any order: the result depends only on the set).
