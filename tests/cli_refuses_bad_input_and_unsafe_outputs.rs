@@ -348,8 +348,16 @@ fn names_never_escape_the_output_directory_or_their_csv_field() {
     let mut r = csv::Reader::from_path(out.join("trajectories.csv")).unwrap();
     for row in r.records() {
         let row = row.unwrap();
-        assert_eq!(row.len(), 12, "{row:?}");
-        names.insert(row[1].to_string());
+        assert_eq!(row.len(), 14, "{row:?}");
+        if &row[12] == "uav" {
+            names.insert(row[1].to_string());
+        } else {
+            assert_eq!(
+                (&row[11], &row[12], &row[13]),
+                ("Obstacle", "obstacle", "30")
+            );
+            assert!(row[1].starts_with("rock"), "{row:?}");
+        }
     }
     let want: std::collections::BTreeSet<_> = tricky.iter().map(|s| s.to_string()).collect();
     assert_eq!(names, want);

@@ -124,7 +124,15 @@ fn a_non_cooperative_intruder_flies_straight_and_is_avoided() {
         assert!(!uav(n).maneuvers.is_empty(), "{n} never manoeuvred");
         assert_eq!(uav(n).reached_goal, Some(true), "{n}");
     }
-    // every encounter with the intruder was a threat had nobody moved
+    // both avoided the intruder itself (a threat from the start: the
+    // three straight lines meet at the origin at 50 s), and passed it
+    for n in ["east", "south"] {
+        assert!(
+            uav(n).maneuvers.iter().any(|m| m.threat == "intruder"),
+            "{n}: {:?}",
+            uav(n).maneuvers
+        );
+    }
     let with_intruder: Vec<_> = s
         .encounters
         .iter()
@@ -132,9 +140,8 @@ fn a_non_cooperative_intruder_flies_straight_and_is_avoided() {
         .collect();
     assert_eq!(with_intruder.len(), 2, "{with_intruder:?}");
     assert!(
-        with_intruder
-            .iter()
-            .all(|e| e.would_have_collided == Some(true))
+        with_intruder.iter().all(|e| e.min_clearance_m >= 0.0),
+        "{with_intruder:?}"
     );
     // and the field is refused when it is not a bool
     let text = std::fs::read_to_string("scenes/intruder.ron")
@@ -275,7 +282,8 @@ fn paper_n165_summary_matches_the_guidance_core() {
         "min distance",
     );
     assert_eq!(e["verdict"], "tangent_miss");
-    // trajectories.csv: header and one row per step (one UAV, 10 000 steps)
+    // trajectories.csv: header and one row per step for the UAV and for
+    // the obstacle (10 000 steps each)
     let traj = std::fs::read_to_string(out.join("trajectories.csv")).unwrap();
     let mut lines = traj.lines();
     assert_eq!(
@@ -283,11 +291,20 @@ fn paper_n165_summary_matches_the_guidance_core() {
         Some(pn_avoid::run::TRAJECTORY_HEADER.trim_end())
     );
     let rows: Vec<&str> = lines.collect();
-    assert_eq!(rows.len(), 10_000);
+    assert_eq!(rows.len(), 20_000);
     assert!(
-        rows[0].starts_with("0,uav,0,0,0,244,137,35,143.13"),
+        rows[0].starts_with("0,uav,0,0,0,244,137,35,143.13") && rows[0].ends_with(",uav,0"),
         "{}",
         rows[0]
+    );
+    assert_eq!(
+        rows[1], "0,obstacle,-10000,10000,10000,0,0,0,,,,Obstacle,obstacle,2000",
+        "the still obstacle, with its radius"
+    );
+    assert!(
+        rows[19_999].starts_with("99.99,obstacle,-10000,"),
+        "{}",
+        rows[19_999]
     );
     // the plots: PNG files
     for f in [

@@ -233,13 +233,17 @@ pub fn run(scene: &Scene, progress: impl FnMut(u64, u64)) -> Summary {
     run_with(scene, None, 1, None, progress).expect("no trajectory writer, no I/O error")
 }
 
-/// Header of `trajectories.csv`.
-pub const TRAJECTORY_HEADER: &str = "t_s,name,x_m,y_m,z_m,speed_mps,heading_deg,flight_path_deg,theta_deg,eta_deg,overload_g,mode\n";
+/// Header of `trajectories.csv`: UAVs and obstacles (`kind`), each with
+/// its radius, so that a run can be replayed from the file alone.
+pub const TRAJECTORY_HEADER: &str = "t_s,name,x_m,y_m,z_m,speed_mps,heading_deg,flight_path_deg,theta_deg,eta_deg,overload_g,mode,kind,radius_m\n";
 
 /// [`run`], also writing one `trajectories.csv` row per UAV every `every`
 /// steps (at least 1) to `trajectory` (header [`TRAJECTORY_HEADER`]): the
 /// state at time t and the command computed from it (θ, η and overload of
-/// the manoeuvre, empty when there is none), until the UAV arrives.
+/// the manoeuvre, empty when there is none), until the UAV arrives; and
+/// one row per obstacle (`kind` `obstacle`, mode `Obstacle`: its centre,
+/// and the speed, heading and flight-path angle of its velocity; no
+/// command).
 pub fn run_with(
     scene: &Scene,
     mut trajectory: Option<&mut dyn std::io::Write>,
@@ -277,6 +281,7 @@ pub fn run_with(
     let dt = scene.config.dt;
     let mut steps = 0;
     let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
+    let mut obstacles_before: Vec<Motion> = Vec::new();
     while steps < scene.steps {
         let record = (trajectory.is_some() || tracks.is_some()) && steps % every == 0;
         if record {
@@ -289,6 +294,14 @@ pub fn run_with(
                     g.mode == Mode::Arrived,
                 )
             }));
+            obstacles_before.clear();
+            if trajectory.is_some() {
+                obstacles_before.extend(
+                    obstacles
+                        .iter()
+                        .map(|(_, e)| *world.get::<Motion>(*e).expect("obstacle has Motion")),
+                );
+            }
         }
         schedule.run(&mut world);
         if let Some(tr) = tracks.as_mut().filter(|_| record) {
@@ -329,6 +342,37 @@ pub fn run_with(
                     deg(g.eta),
                     g.overload.to_string(),
                     format!("{:?}", g.mode),
+                    "uav".into(),
+                    world.get::<Uav>(*e).map_or(0.0, |u| u.radius).to_string(),
+                ])
+                .map_err(csv_io)?;
+            }
+            for ((n, e), m) in obstacles.iter().zip(&obstacles_before) {
+                let (p, v) = (m.position, m.velocity);
+                let speed = v.length();
+                let (heading, flight_path) = if speed > 0.0 {
+                    (v.y.atan2(v.x), v.z.atan2(v.x.hypot(v.y)))
+                } else {
+                    (0.0, 0.0)
+                };
+                let radius = world
+                    .get::<crate::sim::Obstacle>(*e)
+                    .map_or(0.0, |o| o.radius);
+                w.write_record([
+                    t0.to_string(),
+                    n.clone(),
+                    p.x.to_string(),
+                    p.y.to_string(),
+                    p.z.to_string(),
+                    speed.to_string(),
+                    heading.to_degrees().to_string(),
+                    flight_path.to_degrees().to_string(),
+                    String::new(),
+                    String::new(),
+                    String::new(),
+                    "Obstacle".into(),
+                    "obstacle".into(),
+                    radius.to_string(),
                 ])
                 .map_err(csv_io)?;
             }
