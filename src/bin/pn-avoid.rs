@@ -12,6 +12,8 @@ use clap::{Parser, Subcommand};
 mod checks;
 #[path = "cli/compare.rs"]
 mod compare;
+#[path = "cli/shard.rs"]
+mod shard;
 use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint, sha256};
 
 #[derive(Parser)]
@@ -599,11 +601,7 @@ fn run(
     if summary.uavs.len() > 20 {
         table.push(format!("... and {} more UAVs", summary.uavs.len() - 20));
     }
-    let worst = summary
-        .encounters
-        .iter()
-        .min_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m));
-    if let Some(w) = worst {
+    if let Some(w) = &summary.key.closest {
         table.push(format!(
             "closest encounter: {} – {}: {:.3} m clearance at {:.2} s ({})",
             w.uav, w.other, w.min_clearance_m, w.time_s, w.verdict
@@ -678,46 +676,6 @@ struct SweepMeta {
     /// shards, with `--allow-partial`); 0 for a complete one.
     #[serde(default)]
     runs_missing: u64,
-}
-
-/// The shard of a Slurm job array task: I = SLURM_ARRAY_TASK_ID −
-/// SLURM_ARRAY_TASK_MIN (arrays need not start at 0), K =
-/// SLURM_ARRAY_TASK_COUNT. An array with a step (`--array=0-9:2`) has
-/// gaps in its IDs that would leave shards unrun: refused, as are missing
-/// or malformed variables.
-fn slurm_shard(var: impl Fn(&str) -> Option<String>) -> Result<(u64, u64), String> {
-    let num = |name: &str| -> Result<u64, String> {
-        let v =
-            var(name).ok_or_else(|| format!("{name} is not set (not in a Slurm job array?)"))?;
-        v.trim()
-            .parse()
-            .map_err(|_| format!("{name}={v:?} is not a whole number"))
-    };
-    let (id, min, count) = (
-        num("SLURM_ARRAY_TASK_ID")?,
-        num("SLURM_ARRAY_TASK_MIN")?,
-        num("SLURM_ARRAY_TASK_COUNT")?,
-    );
-    if let Some(step) = var("SLURM_ARRAY_TASK_STEP").and_then(|s| s.trim().parse::<u64>().ok())
-        && step != 1
-    {
-        return Err(format!(
-            "SLURM_ARRAY_TASK_STEP={step}: use a contiguous array (--array=0-{})",
-            count.saturating_sub(1)
-        ));
-    }
-    match id.checked_sub(min) {
-        Some(i) if i < count => Ok((i, count)),
-        _ => Err(format!(
-            "task {id} is outside the array of {count} tasks from {min}"
-        )),
-    }
-}
-
-fn parse_shard(s: &str) -> Option<(u64, u64)> {
-    let (i, k) = s.split_once('/')?;
-    let (i, k) = (i.trim().parse().ok()?, k.trim().parse().ok()?);
-    (k >= 1 && i < k).then_some((i, k))
 }
 
 /// Writes sweep.json, runs.csv and the histogram; the exit code.
@@ -810,14 +768,14 @@ fn sweep(
     }
     let (i, k) = match shard.as_deref() {
         None => (0, 1),
-        Some("slurm") => match slurm_shard(|v| std::env::var(v).ok()) {
+        Some("slurm") => match shard::slurm_shard(|v| std::env::var(v).ok()) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: --shard slurm: {e}");
                 return ExitCode::from(2);
             }
         },
-        Some(s) => match parse_shard(s) {
+        Some(s) => match shard::parse_shard(s) {
             Some(s) => s,
             None => {
                 eprintln!("error: --shard must be I/K with 0 <= I < K, or slurm");

@@ -348,13 +348,13 @@ pub fn run_with(
                 .map_err(csv_io)?;
             }
             for ((n, e), m) in obstacles.iter().zip(&obstacles_before) {
-                let (p, v) = (m.position, m.velocity);
-                let speed = v.length();
-                let (heading, flight_path) = if speed > 0.0 {
-                    (v.y.atan2(v.x), v.z.atan2(v.x.hypot(v.y)))
-                } else {
-                    (0.0, 0.0)
-                };
+                let p = m.position;
+                // a still obstacle: speed and angles 0
+                let f = Flight::from_velocity(m.velocity).unwrap_or(Flight {
+                    speed: 0.0,
+                    heading: 0.0,
+                    flight_path: 0.0,
+                });
                 let radius = world
                     .get::<crate::sim::Obstacle>(*e)
                     .map_or(0.0, |o| o.radius);
@@ -364,9 +364,9 @@ pub fn run_with(
                     p.x.to_string(),
                     p.y.to_string(),
                     p.z.to_string(),
-                    speed.to_string(),
-                    heading.to_degrees().to_string(),
-                    flight_path.to_degrees().to_string(),
+                    f.speed.to_string(),
+                    f.heading.to_degrees().to_string(),
+                    f.flight_path.to_degrees().to_string(),
                     String::new(),
                     String::new(),
                     String::new(),
