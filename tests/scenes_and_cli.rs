@@ -18,7 +18,7 @@ fn every_scene_loads_and_runs() {
     let mut n = 0;
     for entry in std::fs::read_dir("scenes").unwrap() {
         let path = entry.unwrap().path();
-        if path.extension().is_none_or(|e| e != "ron") {
+        if path.extension().is_none_or(|e| e != "ron" && e != "json") {
             continue;
         }
         let mut scene = pn_avoid::scene::load(&path).unwrap_or_else(|e| panic!("{e}"));

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use pn_avoid::scene::overrides::Overrides;
 
 #[path = "cli/checks.rs"]
 mod checks;
@@ -20,7 +21,7 @@ use checks::{canonical, check_threads, create_output, distinct_outputs, fingerpr
 #[command(
     name = "pn-avoid",
     version,
-    about = "UAV obstacle avoidance by proportional navigation: run RON scenes"
+    about = "UAV obstacle avoidance by proportional navigation: run RON or JSON scenes"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -32,8 +33,10 @@ enum Command {
     /// Run a scene; write DIR/summary.json, DIR/trajectories.csv and
     /// DIR/encounters.csv.
     Run {
-        /// The scene file (RON).
+        /// The scene file (RON, or JSON when it ends in `.json`).
         scene: PathBuf,
+        #[command(flatten)]
+        overrides: OverrideArgs,
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: PathBuf,
@@ -56,8 +59,10 @@ enum Command {
     /// Validate a scene and print, for each UAV against its first threat,
     /// the geometry, the collision check and the gain bounds.
     Check {
-        /// The scene file (RON).
+        /// The scene file (RON, or JSON when it ends in `.json`).
         scene: PathBuf,
+        #[command(flatten)]
+        overrides: OverrideArgs,
         /// Print JSON instead of a table.
         #[arg(long)]
         json: bool,
@@ -121,6 +126,9 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Print the JSON Schema of scene files (for editors: the JSON form;
+    /// RON scenes have the same fields).
+    Schema,
     /// N_min, N_max and t_max for one UAV against one obstacle.
     Gains {
         /// UAV speed, m/s.
@@ -156,6 +164,29 @@ enum Command {
     },
 }
 
+/// Changes to the scene made at load time (`scene::overrides`).
+#[derive(clap::Args)]
+struct OverrideArgs {
+    /// Change a field of the scene before it is validated, PATH=VALUE
+    /// (repeatable, applied in order): e.g. `guidance.gain=Fixed(3)`,
+    /// `uavs.north.speed_mps=120`, `generators.0.seed=7`. Values are
+    /// written as in the scene file (RON) or as JSON.
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
+    /// Seed every generator: the k-th (from 0) gets SEED + k.
+    #[arg(long)]
+    seed: Option<u64>,
+}
+
+impl OverrideArgs {
+    fn into_overrides(self) -> pn_avoid::scene::overrides::Overrides {
+        pn_avoid::scene::overrides::Overrides {
+            seed: self.seed,
+            set: self.set,
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -183,6 +214,7 @@ fn main() -> ExitCode {
         } => merge(shards, out, no_plots, allow_partial),
         Command::Run {
             scene,
+            overrides,
             out,
             summary,
             trajectory_every,
@@ -197,10 +229,23 @@ fn main() -> ExitCode {
                     bevy_tasks::TaskPoolBuilder::new().num_threads(n).build()
                 });
             }
-            run(scene, out, summary, trajectory_every, no_plots)
+            let overrides = overrides.into_overrides();
+            run(scene, &overrides, out, summary, trajectory_every, no_plots)
         }
-        Command::Check { scene, json } => check(scene, json),
+        Command::Check {
+            scene,
+            overrides,
+            json,
+        } => check(scene, &overrides.into_overrides(), json),
         Command::Compare { a, b, json } => compare::compare(&a, &b, json),
+        Command::Schema => {
+            let schema = pn_avoid::scene::json_schema();
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&schema).expect("a schema prints")
+            );
+            ExitCode::SUCCESS
+        }
         Command::Gains {
             speed_mps,
             heading_deg,
@@ -394,9 +439,9 @@ fn print_rows(rows: &[pn_avoid::report::CheckRow], json: bool) {
     }
 }
 
-fn check(path: PathBuf, json: bool) -> ExitCode {
-    match pn_avoid::scene::load(&path) {
-        Ok(scene) => {
+fn check(path: PathBuf, overrides: &Overrides, json: bool) -> ExitCode {
+    match pn_avoid::scene::load_with(&path, overrides) {
+        Ok(pn_avoid::scene::Loaded { scene, .. }) => {
             let rows = pn_avoid::report::check_scene(&scene);
             print_rows(&rows, json);
             let pairs = scene.uavs.len() * (scene.uavs.len() + scene.obstacles.len());
@@ -468,15 +513,19 @@ fn plot(
 /// are written, so a failed write (exit 2) never hides it.
 fn run(
     path: PathBuf,
+    overrides: &Overrides,
     out: PathBuf,
     summary_to: Option<String>,
     every: Option<u64>,
     no_plots: bool,
 ) -> ExitCode {
     use std::io::Write;
-    let scene = match load_scene(&path) {
-        Ok(s) => s,
-        Err(code) => return code,
+    let (scene, file) = match pn_avoid::scene::load_with(&path, overrides) {
+        Ok(l) => (l.scene, l.file),
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
     };
     let scene_sha256 = match sha256(&path) {
         Ok(h) => h,
@@ -571,6 +620,11 @@ fn run(
         git_commit: option_env!("PN_AVOID_GIT_COMMIT"),
         scene_file: path.display().to_string(),
         scene_sha256,
+        seed_override: overrides.seed,
+        overrides: overrides.set.clone(),
+        seeds: file.generators.iter().map(|g| g.seed()).collect(),
+        scene: serde_json::to_value(&file).unwrap_or_default(),
+        config: pn_avoid::run::ResolvedConfig::of(&scene),
         threads: bevy_tasks::ComputeTaskPool::get().thread_num(),
         wall_time_s: started.elapsed().as_secs_f64(),
     });

@@ -178,11 +178,74 @@ pub struct Provenance {
     pub scene_file: String,
     /// SHA-256 of the scene file's bytes, hex.
     pub scene_sha256: String,
+    /// `--seed`, when given.
+    pub seed_override: Option<u64>,
+    /// The `--set` assignments, in the order applied.
+    pub overrides: Vec<String>,
+    /// Each generator's seed as run, in the file's order.
+    pub seeds: Vec<u64>,
+    /// The scene file as run (overrides applied), in its JSON form: saved
+    /// as a `.json` file it is a scene that gives the same run. Fields it
+    /// leaves `null` take the defaults of [`ResolvedConfig`].
+    pub scene: serde_json::Value,
+    /// The settings the run used, defaults filled in.
+    pub config: ResolvedConfig,
     /// Worker threads.
     pub threads: usize,
     /// Wall-clock time of the run, s (the one field that differs between
     /// two runs of the same scene, with `threads`).
     pub wall_time_s: f64,
+}
+
+/// The simulation settings a run used, defaults filled in (degrees at
+/// this edge, as in scene files).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ResolvedConfig {
+    /// Time step, s.
+    pub dt_s: f64,
+    /// Gravity, m/s².
+    pub gravity_mps2: f64,
+    /// Sensing range, m.
+    pub sensing_range_m: f64,
+    /// Look-ahead horizon, s.
+    pub horizon_s: f64,
+    /// Convergence tolerance, degrees.
+    pub convergence_tolerance_deg: f64,
+    /// Safety margin, fraction of R_p.
+    pub margin: f64,
+    /// Planning against every predicted threat.
+    pub multi_threat: bool,
+    /// Time constant of the turn back to the goal, s.
+    pub resume_time_constant_s: f64,
+    /// Distance at which a goal counts as reached, m.
+    pub goal_tolerance_m: f64,
+    /// Steps between BVH queries.
+    pub sense_every: u32,
+    /// Steps the run was allowed.
+    pub steps: u64,
+    /// Whether it stopped once every goal was reached.
+    pub until_goals: bool,
+}
+
+impl ResolvedConfig {
+    /// The settings of `scene`.
+    pub fn of(scene: &Scene) -> Self {
+        let c = &scene.config;
+        ResolvedConfig {
+            dt_s: c.dt,
+            gravity_mps2: c.gravity,
+            sensing_range_m: c.sensing_range,
+            horizon_s: c.horizon,
+            convergence_tolerance_deg: c.convergence_tolerance.to_degrees(),
+            margin: c.margin,
+            multi_threat: c.multi_threat,
+            resume_time_constant_s: c.resume_time_constant,
+            goal_tolerance_m: c.goal_tolerance,
+            sense_every: c.sense_every,
+            steps: scene.steps,
+            until_goals: scene.until_goals,
+        }
+    }
 }
 
 /// The run's summary.

@@ -17,12 +17,13 @@
 use std::path::Path;
 
 use bevy_ecs::prelude::*;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::sim::{ObstacleBundle, SimConfig, UavBundle, Verification};
 use crate::verify::VerifyConfig;
 
+pub mod overrides;
 pub mod sweep_section;
 mod validate;
 use validate::validate;
@@ -77,6 +78,16 @@ pub enum SceneError {
         /// What RON said.
         message: String,
     },
+    /// An override (`--set`, `--seed`: [`overrides`]) cannot be applied.
+    #[error("{path}: {what}: {message}")]
+    Override {
+        /// The file.
+        path: String,
+        /// The override as given (`guidance.gain=Fixed(3)`, `--seed`).
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A value is invalid.
     #[error("{path}: {entity}: field `{field}`: {message}")]
     Invalid {
@@ -92,7 +103,8 @@ pub enum SceneError {
 }
 
 /// The navigation-gain policy, as written in a scene.
-#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub enum GainSpec {
     /// A fixed N.
     Fixed(f64),
@@ -101,7 +113,8 @@ pub enum GainSpec {
 }
 
 /// Guidance defaults.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct GuidanceSpec {
     /// Default gain policy (default `FromBounds(0.5)`).
@@ -130,7 +143,8 @@ pub struct GuidanceSpec {
 }
 
 /// Verifier settings.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct VerifySpec {
     /// Verification radius, m (default 100, at most 100 000).
@@ -147,7 +161,8 @@ pub struct VerifySpec {
 }
 
 /// One UAV.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct UavSpec {
     /// Unique name.
@@ -183,7 +198,8 @@ fn yes() -> bool {
 }
 
 /// One obstacle.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct ObstacleSpec {
     /// Unique name.
@@ -215,7 +231,8 @@ pub const MAX_WAYPOINTS: usize = 10_000;
 /// UAVs take the guidance defaults' gain and maximum overload, a radius of
 /// `uav_radius_m` (default 5 m) and speed limits of 0.5–1.5 × their speed;
 /// generated bodies are named `gen{k}-uav{i}` and `gen{k}-obs{i}`.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub enum GeneratorSpec {
     /// Two perpendicular flows crossing a square with wandering obstacles
@@ -283,7 +300,8 @@ pub enum GeneratorSpec {
 }
 
 /// The fields of the `Ring` and `Sphere` generators.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct AntipodalSpec {
     /// UAVs.
@@ -306,6 +324,16 @@ pub struct AntipodalSpec {
 }
 
 impl GeneratorSpec {
+    /// Its seed.
+    pub fn seed(&self) -> u64 {
+        match self {
+            GeneratorSpec::CrossingFlows { seed, .. }
+            | GeneratorSpec::Grid { seed, .. }
+            | GeneratorSpec::Obstacles { seed, .. } => *seed,
+            GeneratorSpec::Ring(a) | GeneratorSpec::Sphere(a) => a.seed,
+        }
+    }
+
     /// Bodies it makes (an upper bound for `Obstacles`).
     fn bodies(&self) -> usize {
         match self {
@@ -322,7 +350,8 @@ impl GeneratorSpec {
 }
 
 /// A scene file.
-#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
     /// Name.
@@ -360,6 +389,14 @@ pub struct SceneFile {
     pub sweep: Option<sweep_section::SweepSpec>,
 }
 
+/// The JSON Schema of scene files (draft 2020-12), generated from the
+/// schema types: the JSON form (`.json` scenes); RON scenes have the same
+/// fields, with tuples in parentheses and optional values written plainly.
+#[cfg(feature = "schema")]
+pub fn json_schema() -> serde_json::Value {
+    serde_json::to_value(schemars::schema_for!(SceneFile)).expect("a schema is JSON")
+}
+
 /// Entities with their names.
 pub type Named = Vec<(String, Entity)>;
 
@@ -384,11 +421,28 @@ pub struct Scene {
     pub sweep: Option<sweep_section::Sweep>,
 }
 
-/// Reads, parses and validates a scene file. The read itself is bounded
-/// by [`MAX_FILE_BYTES`] (plus one byte to tell a file at the limit from a
+/// Reads, parses and validates a scene file: RON, or JSON when its name
+/// ends in `.json` (the same schema). The read itself is bounded by
+/// [`MAX_FILE_BYTES`] (plus one byte to tell a file at the limit from a
 /// larger one), so a device or a pipe (`/dev/zero`, `/dev/stdin`) cannot
 /// make it read without end.
 pub fn load(path: &Path) -> Result<Scene, SceneError> {
+    load_with(path, &overrides::Overrides::default()).map(|l| l.scene)
+}
+
+/// A scene loaded with overrides: the validated scene and the file as it
+/// was run (overrides applied), for a run's provenance.
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    /// The validated scene.
+    pub scene: Scene,
+    /// The scene file with the overrides applied: written out as JSON, it
+    /// is a scene file that gives the same run.
+    pub file: SceneFile,
+}
+
+/// [`load`], with `overrides` applied before validation.
+pub fn load_with(path: &Path, overrides: &overrides::Overrides) -> Result<Loaded, SceneError> {
     use std::io::Read;
     let p = path.display().to_string();
     let io = |source| SceneError::Io {
@@ -409,40 +463,65 @@ pub fn load(path: &Path) -> Result<Scene, SceneError> {
     file.take(MAX_FILE_BYTES + 1)
         .read_to_end(&mut bytes)
         .map_err(io)?;
-    parse_bytes(&p, &bytes)
+    let text = text_of(&p, &bytes)?;
+    let file = overrides::apply(&p, parse_file(&p, text)?, overrides)?;
+    Ok(Loaded {
+        scene: validate(&p, file.clone())?,
+        file,
+    })
 }
 
 /// Checks the size and the encoding of a scene file's bytes, then
 /// [`parse`]s them; `path` names it in errors.
 pub fn parse_bytes(path: &str, bytes: &[u8]) -> Result<Scene, SceneError> {
+    parse(path, text_of(path, bytes)?)
+}
+
+fn text_of<'a>(path: &str, bytes: &'a [u8]) -> Result<&'a str, SceneError> {
     if bytes.len() as u64 > MAX_FILE_BYTES {
         return Err(SceneError::TooLarge {
             path: path.to_string(),
             bytes: bytes.len() as u64,
         });
     }
-    let text = std::str::from_utf8(bytes).map_err(|e| SceneError::NotText {
+    std::str::from_utf8(bytes).map_err(|e| SceneError::NotText {
         path: path.to_string(),
         at: e.valid_up_to(),
-    })?;
-    parse(path, text)
+    })
 }
 
-/// Parses and validates scene text; `path` names it in errors.
+/// Parses and validates scene text (JSON when `path` ends in `.json`, else
+/// RON); `path` names it in errors.
 pub fn parse(path: &str, text: &str) -> Result<Scene, SceneError> {
+    validate(path, parse_file(path, text)?)
+}
+
+/// Parses scene text into the schema, without validating it: JSON when
+/// `path` ends in `.json`, else RON.
+pub fn parse_file(path: &str, text: &str) -> Result<SceneFile, SceneError> {
+    let json = Path::new(path)
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if json {
+        return serde_json::from_str(text).map_err(|e| SceneError::Parse {
+            path: path.to_string(),
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        });
+    }
     // `implicit_some`: optional fields are written as plain values
     // and `Ring(uavs: …)` for a variant wrapping a struct
     let options = ron::Options::default().with_default_extension(
         ron::extensions::Extensions::IMPLICIT_SOME
             | ron::extensions::Extensions::UNWRAP_VARIANT_NEWTYPES,
     );
-    let file: SceneFile = options.from_str(text).map_err(|e| SceneError::Parse {
+    options.from_str(text).map_err(|e| SceneError::Parse {
         path: path.to_string(),
         line: e.span.start.line,
         column: e.span.start.col,
         message: e.code.to_string(),
-    })?;
-    validate(path, file)
+    })
 }
 
 impl Scene {

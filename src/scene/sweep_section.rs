@@ -10,6 +10,7 @@ use crate::sim::limits::{MAX_SPEED, MIN_UAV_SPEED};
 
 /// How each run's N is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 pub enum SweepGain {
     /// `N = N_min + f (N_max − N_min)` at the manoeuvre's start, f uniform
     /// in the range: [0, 1] stays inside the bounds, below 0 or above 1
@@ -22,6 +23,7 @@ pub enum SweepGain {
 /// The ranges a sweep draws from (uniformly), as written in a scene's
 /// `sweep` section.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
     /// UAV speed, m/s.
