@@ -661,6 +661,15 @@ fn run(
             w.uav, w.other, w.min_clearance_m, w.time_s, w.verdict
         ));
     }
+    if let (Some(w), Some(n)) = (
+        summary.verifier.well_clear,
+        summary.key.losses_of_separation,
+    ) {
+        table.push(format!(
+            "losses of separation (well clear: {} m horizontal, {} m vertical): {n}",
+            w.horizontal_m, w.vertical_m
+        ));
+    }
     table.push(format!(
         "{} steps, t = {:.2} s, {} encounters, {} collisions",
         summary.steps,

@@ -121,6 +121,8 @@ pub struct VerifierSettings {
     pub tangent_band: f64,
     /// Whether the verifier observed the run (always true for the CLI).
     pub enabled: bool,
+    /// The well-clear volume between UAVs, if any.
+    pub well_clear: Option<WellClearSettings>,
 }
 
 /// The version of `summary.json`'s layout: raised when a field changes
@@ -149,6 +151,35 @@ pub struct KeyFigures {
     pub goals: usize,
     /// UAVs that reached their goal.
     pub goals_reached: usize,
+    /// Losses of separation against the well-clear volume (`null` when
+    /// the scene sets none).
+    pub losses_of_separation: Option<usize>,
+}
+
+/// A loss of separation between two UAVs ([`crate::verify::WellClear`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LossSummary {
+    /// One UAV.
+    pub uav: String,
+    /// The other.
+    pub other: String,
+    /// When it began, s.
+    pub start_s: f64,
+    /// When it ended, s.
+    pub end_s: f64,
+    /// Least horizontal distance between the centres, m.
+    pub min_horizontal_m: f64,
+    /// Least vertical distance between the centres, m.
+    pub min_vertical_m: f64,
+}
+
+/// A well-clear volume as applied, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct WellClearSettings {
+    /// Horizontal threshold, m.
+    pub horizontal_m: f64,
+    /// Vertical threshold, m.
+    pub vertical_m: f64,
 }
 
 /// The closest encounter of a run.
@@ -277,6 +308,9 @@ pub struct Summary {
     pub uavs: Vec<UavSummary>,
     /// Encounters.
     pub encounters: Vec<EncounterSummary>,
+    /// Losses of separation against the well-clear volume, in the order
+    /// they began (empty without one).
+    pub loss_of_separation: Vec<LossSummary>,
 }
 
 /// A time on the step grid (or refined between samples) as it would be
@@ -553,6 +587,18 @@ pub fn run_with(
             uav_position_m: r.positions.0.to_array(),
         })
         .collect();
+    let losses: Vec<LossSummary> = v
+        .losses()
+        .iter()
+        .map(|l| LossSummary {
+            uav: by_bits.get(&l.uav).cloned().unwrap_or_default(),
+            other: by_bits.get(&l.other).cloned().unwrap_or_default(),
+            start_s: tidy_time(l.start),
+            end_s: tidy_time(l.end),
+            min_horizontal_m: l.min_horizontal,
+            min_vertical_m: l.min_vertical,
+        })
+        .collect();
     let verification = world.resource::<Verification>();
     let vc = verification.verifier.config;
     let count = |v: &str| encounters.iter().filter(|e| e.verdict == v).count();
@@ -581,6 +627,7 @@ pub fn run_with(
             .iter()
             .filter(|u| u.reached_goal == Some(true))
             .count(),
+        losses_of_separation: vc.well_clear.map(|_| losses.len()),
     };
     Ok(Summary {
         schema_version: SUMMARY_SCHEMA_VERSION,
@@ -593,6 +640,10 @@ pub fn run_with(
             collision_tolerance_max_fraction: crate::verify::MAX_TOLERANCE_FRACTION,
             tangent_band: vc.tangent_band_applied(),
             enabled: verification.enabled,
+            well_clear: vc.well_clear.map(|w| WellClearSettings {
+                horizontal_m: w.horizontal,
+                vertical_m: w.vertical,
+            }),
         },
         dt_s: dt,
         steps,
@@ -601,6 +652,7 @@ pub fn run_with(
         rejected,
         uavs: uav_summaries,
         encounters,
+        loss_of_separation: losses,
     })
 }
 

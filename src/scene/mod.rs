@@ -158,6 +158,24 @@ pub struct VerifySpec {
     /// 0.05).
     #[serde(default)]
     pub tangent_band: Option<f64>,
+    /// A well-clear volume between UAVs, whose losses of separation are
+    /// counted and listed (default none).
+    #[serde(default)]
+    pub well_clear: Option<WellClearSpec>,
+}
+
+/// A well-clear volume: two UAVs have lost separation while their centres
+/// are closer than `horizontal_m` horizontally and `vertical_m`
+/// vertically (detect-and-avoid's well-clear is 4 000 ft and 450 ft:
+/// `(horizontal_m: 1219.2, vertical_m: 137.16)`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct WellClearSpec {
+    /// Horizontal threshold, m (in (0, 100 000]).
+    pub horizontal_m: f64,
+    /// Vertical threshold, m (in (0, 100 000]).
+    pub vertical_m: f64,
 }
 
 /// One UAV.

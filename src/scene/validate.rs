@@ -546,6 +546,10 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         radius: vs.radius_m.unwrap_or(vd.radius),
         collision_tolerance: vs.collision_tolerance_m.unwrap_or(vd.collision_tolerance),
         tangent_band: vs.tangent_band.unwrap_or(vd.tangent_band),
+        well_clear: vs.well_clear.as_ref().map(|w| crate::verify::WellClear {
+            horizontal: w.horizontal_m,
+            vertical: w.vertical_m,
+        }),
     };
     if let Err(crate::verify::VerifyConfigError::OutOfRange {
         field,
@@ -556,6 +560,8 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         let field = match field {
             "radius" => "radius_m",
             "collision_tolerance" => "collision_tolerance_m",
+            "well_clear.horizontal" => "well_clear.horizontal_m",
+            "well_clear.vertical" => "well_clear.vertical_m",
             _ => "tangent_band",
         };
         return Err(bad(

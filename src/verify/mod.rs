@@ -96,6 +96,9 @@ impl Hasher for IdHasher {
 
 type IdMap<K, V> = HashMap<K, V, BuildHasherDefault<IdHasher>>;
 
+mod well_clear;
+pub use well_clear::{LossOfSeparation, WellClear};
+
 use glam::DVec3;
 use rapier3d_f64::parry::bounding_volume::Aabb;
 use rapier3d_f64::parry::math::Pose;
@@ -119,6 +122,10 @@ pub struct VerifyConfig {
     /// A clearance up to this fraction of the summed radii is a tangent miss
     /// (default 0.01).
     pub tangent_band: f64,
+    /// A well-clear volume between UAVs (default none): its losses of
+    /// separation are found and listed ([`Verifier::losses`]). Candidate
+    /// pairs then reach across the volume too, so a large one costs pairs.
+    pub well_clear: Option<WellClear>,
 }
 
 /// The largest collision tolerance [`verdict`] applies, as a fraction of
@@ -158,7 +165,8 @@ impl VerifyConfig {
     /// Checks every field against its range: `radius` in
     /// (0, [`MAX_VERIFY_RADIUS`]] m, `collision_tolerance` in
     /// [0, [`MAX_COLLISION_TOLERANCE`]] m, `tangent_band` in
-    /// [0, [`MAX_TANGENT_BAND`]].
+    /// [0, [`MAX_TANGENT_BAND`]], the well-clear volume's two sizes in
+    /// (0, [`MAX_VERIFY_RADIUS`]] m.
     pub fn validate(&self) -> Result<(), VerifyConfigError> {
         let check = |field, value: f64, ok: bool, expected| {
             if value.is_finite() && ok {
@@ -188,7 +196,21 @@ impl VerifyConfig {
             self.tangent_band,
             (0.0..=MAX_TANGENT_BAND).contains(&self.tangent_band),
             "in [0, 0.05] (a fraction of the summed radii)",
-        )
+        )?;
+        if let Some(w) = self.well_clear {
+            for (field, value) in [
+                ("well_clear.horizontal", w.horizontal),
+                ("well_clear.vertical", w.vertical),
+            ] {
+                check(
+                    field,
+                    value,
+                    value > 0.0 && value <= MAX_VERIFY_RADIUS,
+                    "in (0, 100000] m",
+                )?;
+            }
+        }
+        Ok(())
     }
 
     /// The collision tolerance applied to a pair with summed radii `radii`
@@ -221,6 +243,7 @@ impl Default for VerifyConfig {
             radius: 100.0,
             collision_tolerance: 1e-3,
             tangent_band: 0.01,
+            well_clear: None,
         }
     }
 }
@@ -316,6 +339,10 @@ pub struct Verifier {
     boxes: Vec<Aabb>,
     pairs: Vec<(u32, u32)>,
     encounters: IdMap<(u64, u64), EncounterRecord>,
+    /// Losses of separation, in the order they began, and for each pair
+    /// its latest one with the time it was last extended to.
+    losses: Vec<LossOfSeparation>,
+    open_losses: IdMap<(u64, u64), (usize, f64)>,
     /// Candidate pairs examined so far (for cost reporting).
     pub pairs_examined: u64,
 }
@@ -378,9 +405,19 @@ impl Verifier {
         }
         let mut boxes = std::mem::take(&mut self.boxes);
         boxes.clear();
+        // half the reach per axis: two boxes overlap when the swept
+        // spheres come within the radius, or the centres within the
+        // well-clear volume
         let half = 0.5 * self.config.radius;
+        let grow = self.config.well_clear.map_or(DVec3::splat(half), |w| {
+            DVec3::new(
+                half.max(0.5 * w.horizontal),
+                half.max(0.5 * w.horizontal),
+                half.max(0.5 * w.vertical),
+            )
+        });
         boxes.extend(bodies.iter().zip(&starts).map(|(b, s)| {
-            let r = DVec3::splat(b.radius + half);
+            let r = DVec3::splat(b.radius) + grow;
             Aabb::new(s.min(b.position) - r, s.max(b.position) + r)
         }));
         if same_bodies && !bodies.is_empty() {
@@ -413,6 +450,11 @@ impl Verifier {
                 (false, false) => continue,
             };
             self.pairs_examined += 1;
+            if let Some(w) = self.config.well_clear
+                && bodies[j].is_uav
+            {
+                self.examine_separation(&w, t, dt, &bodies[i], starts[i], &bodies[j], starts[j]);
+            }
             self.examine(t, dt, &bodies[i], starts[i], &bodies[j], starts[j]);
         }
         self.pairs = pairs;
@@ -549,6 +591,67 @@ impl Verifier {
             rec.positions = positions;
         }
         rec.verdict = verdict(rec.min_clearance, radii, &cfg);
+    }
+
+    /// Whether two UAVs were inside the well-clear volume during the
+    /// interval; a loss that goes on from the previous interval is
+    /// extended, else a new one begins.
+    #[allow(clippy::too_many_arguments)]
+    fn examine_separation(
+        &mut self,
+        w: &WellClear,
+        t: f64,
+        dt: Option<f64>,
+        a: &BodySample,
+        a0: DVec3,
+        b: &BodySample,
+        b0: DVec3,
+    ) {
+        let key = (a.id, b.id);
+        let (r0, d, t0, span) = match dt {
+            Some(dt) => (b0 - a0, (b.position - b0) - (a.position - a0), t - dt, dt),
+            None => (b.position - a.position, DVec3::ZERO, t, 0.0),
+        };
+        let Some((lo, hi, min_h, min_v)) = well_clear::inside(w, r0, d) else {
+            self.open_losses.remove(&key);
+            return;
+        };
+        let (start, end) = (t0 + lo * span, t0 + hi * span);
+        match self.open_losses.get_mut(&key) {
+            Some((k, last)) if lo == 0.0 && *last == t0 => {
+                let l = &mut self.losses[*k];
+                l.end = end;
+                l.min_horizontal = l.min_horizontal.min(min_h);
+                l.min_vertical = l.min_vertical.min(min_v);
+                *last = t;
+            }
+            _ => {
+                self.losses.push(LossOfSeparation {
+                    uav: a.id,
+                    other: b.id,
+                    start,
+                    end,
+                    min_horizontal: min_h,
+                    min_vertical: min_v,
+                });
+                self.open_losses.insert(key, (self.losses.len() - 1, t));
+            }
+        }
+        if hi < 1.0 && dt.is_some() {
+            self.open_losses.remove(&key);
+        }
+    }
+
+    /// Every loss of separation so far (with
+    /// [`VerifyConfig::well_clear`]), ordered by start, then (uav, other).
+    pub fn losses(&self) -> Vec<LossOfSeparation> {
+        let mut v = self.losses.clone();
+        v.sort_by(|x, y| {
+            x.start
+                .total_cmp(&y.start)
+                .then((x.uav, x.other).cmp(&(y.uav, y.other)))
+        });
+        v
     }
 
     /// Every encounter so far, ordered by (uav, other).

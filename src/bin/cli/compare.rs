@@ -8,7 +8,7 @@ use std::process::ExitCode;
 use serde_json::{Value, json};
 
 /// The figures compared, as paths into `summary.json`.
-const FIGURES: [(&str, &[&str]); 12] = [
+const FIGURES: [(&str, &[&str]); 13] = [
     ("collisions", &["key", "collisions"]),
     ("tangent misses", &["key", "tangent_misses"]),
     ("encounters", &["key", "encounters"]),
@@ -22,6 +22,7 @@ const FIGURES: [(&str, &[&str]); 12] = [
     ("saturated steps", &["key", "saturated_steps"]),
     ("goals", &["key", "goals"]),
     ("goals reached", &["key", "goals_reached"]),
+    ("losses of separation", &["key", "losses_of_separation"]),
     ("steps", &["steps"]),
     ("end, s", &["t_end_s"]),
 ];
