@@ -396,15 +396,19 @@ fn an_input_is_never_overwritten_and_outputs_are_checked_before_the_run() {
         );
         assert_eq!(std::fs::read(&scene).unwrap(), original);
     }
-    // the scene inside --out, under an output's name
+    // the scene inside --out, under an output's name (a JSON scene, as
+    // its name says)
     let inside = out.join("summary.json");
     std::fs::create_dir_all(&out).unwrap();
-    std::fs::copy("scenes/head_on.ron", &inside).unwrap();
+    std::fs::copy("scenes/head_on.json", &inside).unwrap();
     expect_refused(
         &["run", inside.to_str().unwrap(), "--out", o],
         &["refusing to overwrite"],
     );
-    assert_eq!(std::fs::read(&inside).unwrap(), original);
+    assert_eq!(
+        std::fs::read(&inside).unwrap(),
+        std::fs::read("scenes/head_on.json").unwrap()
+    );
     // an output that cannot be written: found before the run (the scene
     // would take many seconds; the refusal comes at once)
     let blocker = d.join("file");

@@ -23,6 +23,7 @@ use thiserror::Error;
 use crate::sim::{ObstacleBundle, SimConfig, UavBundle, Verification};
 use crate::verify::VerifyConfig;
 
+mod check;
 pub mod overrides;
 pub mod sweep_section;
 mod validate;

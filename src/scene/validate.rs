@@ -3,77 +3,27 @@
 //! the loader (bodies, steps, names, physical ranges) enforced, each
 //! refusal a [`SceneError`] naming the file, the entity and the field.
 
-use glam::DVec3;
-
 use super::{
-    AntipodalSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_NAME_BYTES, MAX_STEPS, MAX_WAYPOINTS,
-    Scene, SceneError, SceneFile,
+    AntipodalSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_STEPS, Scene, SceneError, SceneFile,
 };
-use crate::sim::limits::{
-    MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED, MIN_UAV_SPEED,
-};
+use crate::sim::SimConfig;
+use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::sim::scenarios::{
     Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
 };
-use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, SimConfig, Uav, UavBundle};
 use crate::verify::VerifyConfig;
 
+use super::check::{Check, UavDefaults};
+
 pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
-    let bad = |entity: &str, field: &'static str, message: String| SceneError::Invalid {
-        path: path.to_string(),
-        entity: entity.to_string(),
-        field,
-        message,
-    };
-    let positive = |entity: &str, field: &'static str, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(v)
-        } else {
-            Err(bad(
-                entity,
-                field,
-                format!("must be a finite number > 0, got {v:?}"),
-            ))
-        }
-    };
-    // a finite number > 0 and at most `max` (the physical ranges of
-    // `sim::limits`: finite values that overflow in flight are refused)
-    let bounded = |entity: &str, field: &'static str, v: f64, max: f64| {
-        if v.is_finite() && v > 0.0 && v <= max {
-            Ok(v)
-        } else {
-            Err(bad(
-                entity,
-                field,
-                format!("must be a finite number in (0, {max}], got {v:?}"),
-            ))
-        }
-    };
-    // a UAV's speed: in [MIN_UAV_SPEED, MAX_SPEED] (its turn rates divide
-    // by it)
-    let uav_speed = |entity: &str, v: f64| {
-        if v.is_finite() && (MIN_UAV_SPEED..=MAX_SPEED).contains(&v) {
-            Ok(v)
-        } else {
-            Err(bad(
-                entity,
-                "speed_mps",
-                format!("must be a finite number in [{MIN_UAV_SPEED}, {MAX_SPEED}], got {v:?}"),
-            ))
-        }
-    };
-    let finite3 = |entity: &str, field: &'static str, v: (f64, f64, f64)| {
-        let d = DVec3::new(v.0, v.1, v.2);
-        if d.is_finite() && d.abs().max_element() <= MAX_COORDINATE {
-            Ok(d)
-        } else {
-            Err(bad(
-                entity,
-                field,
-                format!("must be finite, each coordinate within {MAX_COORDINATE} m, got {v:?}"),
-            ))
-        }
-    };
+    let c = Check { path };
+    let bad = |entity: &str, field: &'static str, message: String| c.bad(entity, field, message);
+    let positive = |entity: &str, field: &'static str, v: f64| c.positive(entity, field, v);
+    let bounded =
+        |entity: &str, field: &'static str, v: f64, max: f64| c.bounded(entity, field, v, max);
+    let uav_speed = |entity: &str, v: f64| c.uav_speed(entity, v);
+    let finite3 =
+        |entity: &str, field: &'static str, v: (f64, f64, f64)| c.finite3(entity, field, v);
     let dt = bounded("scene", "dt_s", f.dt_s, MAX_DT)?;
     let duration = positive("scene", "duration_s", f.duration_s)?;
     let steps = (duration / dt).ceil();
@@ -119,50 +69,16 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     config
         .validate()
         .map_err(|e| bad("scene", "settings", e.to_string()))?;
-    let gain_of = |entity: &str, spec: Option<GainSpec>| -> Result<GainPolicy, SceneError> {
-        match spec.or(g.gain).unwrap_or(GainSpec::FromBounds(0.5)) {
-            GainSpec::Fixed(n) if n.is_finite() && n > crate::guidance::GAIN_LOWER_BOUND => {
-                Ok(GainPolicy::Fixed(n))
-            }
-            GainSpec::Fixed(n) => Err(bad(
-                entity,
-                "gain",
-                format!(
-                    "N = {n} must be a finite number > {}",
-                    crate::guidance::GAIN_LOWER_BOUND
-                ),
-            )),
-            GainSpec::FromBounds(x) if (0.0..=1.0).contains(&x) => {
-                Ok(GainPolicy::FromBounds { fraction: x })
-            }
-            GainSpec::FromBounds(x) => Err(bad(
-                entity,
-                "gain",
-                format!("fraction {x} must be in [0, 1]"),
-            )),
-        }
-    };
     let default_overload = match g.max_overload_g {
         Some(v) => bounded("guidance", "max_overload_g", v, MAX_OVERLOAD_G)?,
         None => crate::sim::limits::DEFAULT_MAX_OVERLOAD_G,
     };
-
-    // names become file names (encoded, `report::plots::file_stem`) and
-    // CSV fields (quoted): any text but control characters, short enough
-    // that an encoded name fits a file name
-    let name_ok = |name: &str| {
-        if name.is_empty() || name.len() > MAX_NAME_BYTES || name.chars().any(char::is_control) {
-            Err(bad(
-                name,
-                "name",
-                format!(
-                    "must be 1 to {MAX_NAME_BYTES} bytes without control characters, got {name:?}"
-                ),
-            ))
-        } else {
-            Ok(())
-        }
+    let defaults = UavDefaults {
+        gain: g.gain,
+        overload: default_overload,
     };
+    let gain_of = |entity: &str, spec: Option<GainSpec>| c.gain_of(entity, spec, &defaults);
+
     let mut names = std::collections::HashSet::new();
     let generated: usize = f
         .generators
@@ -183,122 +99,19 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
     }
     let mut obstacles = Vec::with_capacity(f.obstacles.len());
     for o in &f.obstacles {
-        name_ok(&o.name)?;
+        c.name_ok(&o.name)?;
         if !names.insert(o.name.clone()) {
             return Err(bad(&o.name, "name", "duplicate name".into()));
         }
-        let p = finite3(&o.name, "position_m", o.position_m)?;
-        let r = bounded(&o.name, "radius_m", o.radius_m, MAX_COORDINATE)?;
-        let obstacle = match &o.waypoints_m {
-            None => {
-                if o.waypoint_speed_mps.is_some() || o.cyclic.is_some() {
-                    return Err(bad(
-                        &o.name,
-                        "waypoints_m",
-                        "`waypoint_speed_mps` and `cyclic` need `waypoints_m`".into(),
-                    ));
-                }
-                let v = finite3(
-                    &o.name,
-                    "velocity_mps",
-                    o.velocity_mps.unwrap_or((0.0, 0.0, 0.0)),
-                )?;
-                if v.length() > MAX_SPEED {
-                    return Err(bad(
-                        &o.name,
-                        "velocity_mps",
-                        format!("speed {} m/s exceeds {MAX_SPEED} m/s", v.length()),
-                    ));
-                }
-                Obstacle::moving(r, v)
-            }
-            Some(points) => {
-                if o.velocity_mps.is_some() {
-                    return Err(bad(
-                        &o.name,
-                        "velocity_mps",
-                        "give either `velocity_mps` or `waypoints_m`, not both".into(),
-                    ));
-                }
-                if points.is_empty() || points.len() > MAX_WAYPOINTS {
-                    return Err(bad(
-                        &o.name,
-                        "waypoints_m",
-                        format!("needs 1 to {MAX_WAYPOINTS} waypoints, got {}", points.len()),
-                    ));
-                }
-                let points = points
-                    .iter()
-                    .map(|w| finite3(&o.name, "waypoints_m", *w))
-                    .collect::<Result<Vec<_>, _>>()?;
-                let speed = match o.waypoint_speed_mps {
-                    Some(v) => bounded(&o.name, "waypoint_speed_mps", v, MAX_SPEED)?,
-                    None => {
-                        return Err(bad(
-                            &o.name,
-                            "waypoint_speed_mps",
-                            "required with `waypoints_m`".into(),
-                        ));
-                    }
-                };
-                if o.cyclic.unwrap_or(false) {
-                    Obstacle::patrol(r, points, speed)
-                } else {
-                    Obstacle::route(r, points, speed)
-                }
-            }
-        };
-        obstacles.push((o.name.clone(), ObstacleBundle::new(obstacle, p)));
+        obstacles.push((o.name.clone(), c.obstacle(o)?));
     }
     let mut uavs = Vec::with_capacity(f.uavs.len());
     for u in &f.uavs {
-        name_ok(&u.name)?;
+        c.name_ok(&u.name)?;
         if !names.insert(u.name.clone()) {
             return Err(bad(&u.name, "name", "duplicate name".into()));
         }
-        let p = finite3(&u.name, "position_m", u.position_m)?;
-        let speed = uav_speed(&u.name, u.speed_mps)?;
-        if !u.heading_deg.is_finite() {
-            return Err(bad(
-                &u.name,
-                "heading_deg",
-                format!("must be finite, got {}", u.heading_deg),
-            ));
-        }
-        if !(u.flight_path_deg.is_finite() && u.flight_path_deg.abs() <= 90.0) {
-            return Err(bad(
-                &u.name,
-                "flight_path_deg",
-                format!("must be in [-90, 90], got {}", u.flight_path_deg),
-            ));
-        }
-        if !(u.radius_m.is_finite() && (0.0..=MAX_COORDINATE).contains(&u.radius_m)) {
-            return Err(bad(
-                &u.name,
-                "radius_m",
-                format!("must be in [0, {MAX_COORDINATE}] m, got {}", u.radius_m),
-            ));
-        }
-        let overload = match u.max_overload_g {
-            Some(v) => bounded(&u.name, "max_overload_g", v, MAX_OVERLOAD_G)?,
-            None => default_overload,
-        };
-        let mut uav = Uav::default()
-            .with_radius(u.radius_m)
-            .with_max_overload(overload)
-            .with_gain(gain_of(&u.name, u.gain)?);
-        if let Some(goal) = u.goal_m {
-            uav = uav.with_goal(finite3(&u.name, "goal_m", goal)?);
-        }
-        if !u.avoids {
-            uav = uav.without_avoidance();
-        }
-        let flight = Flight {
-            speed,
-            heading: u.heading_deg.to_radians(),
-            flight_path: u.flight_path_deg.to_radians(),
-        };
-        uavs.push((u.name.clone(), UavBundle::new(uav, p, flight)));
+        uavs.push((u.name.clone(), c.uav(u, &defaults)?));
     }
     // generators, in order; `Obstacles` keeps clear of everything before it
     let mut occupied = Occupancy::new(200.0);
