@@ -98,7 +98,9 @@ fn figures(scene_file: &str) -> String {
 
 fn check(scene_file: &str) {
     let got = figures(scene_file);
-    let golden = Path::new("tests/golden").join(scene_file.replace(".ron", ".txt"));
+    // a JSON scene shares its RON twin's golden file: the same figures
+    let golden =
+        Path::new("tests/golden").join(scene_file.replace(".ron", ".txt").replace(".json", ".txt"));
     if std::env::var_os("PN_AVOID_BLESS").is_some() {
         std::fs::create_dir_all("tests/golden").unwrap();
         std::fs::write(&golden, &got).unwrap();
@@ -134,7 +136,7 @@ fn every_committed_scene_has_a_golden_file() {
     let mut scenes: Vec<String> = std::fs::read_dir("scenes")
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .filter(|n| n.ends_with(".ron"))
+        .filter(|n| n.ends_with(".ron") || n.ends_with(".json"))
         .collect();
     scenes.sort();
     let source = std::fs::read_to_string(file!()).unwrap();
@@ -204,4 +206,14 @@ fn sweep_outside() {
 #[test]
 fn intruder() {
     check("intruder.ron");
+}
+
+#[test]
+fn head_on_json() {
+    check("head_on.json");
+}
+
+#[test]
+fn timed_events() {
+    check("timed_events.ron");
 }

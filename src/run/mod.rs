@@ -14,6 +14,10 @@ use crate::sim::{
     Flight, Guidance, Mode, Motion, SimEventKind, SimLog, Uav, Verification, install,
 };
 
+mod events;
+pub use events::EventSummary;
+use events::{Bodies, uav_summary};
+
 /// One recorded sample of one UAV (the figures' input, `plots`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TrackPoint {
@@ -81,6 +85,11 @@ pub struct UavSummary {
     pub saturated_steps: u64,
     /// Reached its goal (`null` without a goal).
     pub reached_goal: Option<bool>,
+    /// When a timed event spawned it, s (`null`: there from the start).
+    pub spawned_s: Option<f64>,
+    /// When a timed event removed it, s (`null`: not removed); its final
+    /// state is then the one at its removal.
+    pub removed_s: Option<f64>,
     /// Its manoeuvres.
     pub maneuvers: Vec<ManeuverSummary>,
 }
@@ -311,6 +320,8 @@ pub struct Summary {
     /// Losses of separation against the well-clear volume, in the order
     /// they began (empty without one).
     pub loss_of_separation: Vec<LossSummary>,
+    /// The scene's timed events, as they happened (in the order applied).
+    pub events: Vec<EventSummary>,
 }
 
 /// A time on the step grid (or refined between samples) as it would be
@@ -367,19 +378,30 @@ pub fn run_with(
     if bevy_tasks::ComputeTaskPool::get().thread_num() <= 1 {
         schedule.set_executor(bevy_ecs::schedule::SingleThreadedExecutor::new());
     }
-    let (uavs, obstacles) = scene.spawn(&mut world);
-    let name_of: HashMap<Entity, String> = uavs
-        .iter()
-        .chain(obstacles.iter())
-        .map(|(n, e)| (*e, n.clone()))
-        .collect();
-    let mut peak: HashMap<Entity, (f64, f64, u64)> =
-        uavs.iter().map(|(_, e)| (*e, (0.0, 0.0, 0))).collect();
+    let (listed_uavs, listed_obstacles) = scene.spawn(&mut world);
+    let mut bodies = Bodies::default();
+    for (n, e) in listed_obstacles {
+        bodies.add_obstacle(n, e);
+    }
+    for (n, e) in listed_uavs {
+        bodies.add_uav(n, e);
+    }
     let dt = scene.config.dt;
     let mut steps = 0;
     let mut before: Vec<(Motion, Flight, bool)> = Vec::new();
     let mut obstacles_before: Vec<Motion> = Vec::new();
+    let mut event_log = Vec::new();
+    let mut pending = scene.events.iter().peekable();
     while steps < scene.steps {
+        while let Some(ev) = pending.next_if(|e| e.step <= steps) {
+            event_log.push(events::apply(
+                &mut world,
+                &mut bodies,
+                ev,
+                steps as f64 * dt,
+            ));
+        }
+        let (uavs, obstacles) = (&bodies.uavs, &bodies.obstacles);
         let record = (trajectory.is_some() || tracks.is_some()) && steps % every == 0;
         if record {
             before.clear();
@@ -402,11 +424,12 @@ pub fn run_with(
         }
         schedule.run(&mut world);
         if let Some(tr) = tracks.as_mut().filter(|_| record) {
-            tr.resize(uavs.len(), Vec::new());
-            for (k, ((_, e), (m, f, arrived))) in uavs.iter().zip(&before).enumerate() {
+            tr.resize(bodies.every_uav.len(), Vec::new());
+            for ((_, e), (m, f, arrived)) in uavs.iter().zip(&before) {
                 if *arrived {
                     continue;
                 }
+                let k = bodies.index[e];
                 let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
                 tr[k].push(TrackPoint {
                     t: steps as f64 * dt,
@@ -478,9 +501,9 @@ pub fn run_with(
         let t = steps as f64 * dt;
         let mut all_arrived = true;
         let mut any_goal = false;
-        for (_, e) in &uavs {
+        for (_, e) in uavs {
             let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
-            let p = peak.get_mut(e).expect("tracked");
+            let p = bodies.peak.get_mut(e).expect("tracked");
             if g.overload > p.0 {
                 (p.0, p.1) = (g.overload, t - dt);
             }
@@ -491,7 +514,8 @@ pub fn run_with(
             }
         }
         progress(steps, scene.steps);
-        if scene.until_goals && any_goal && all_arrived {
+        // (not while events are pending: they may spawn UAVs or set goals)
+        if scene.until_goals && any_goal && all_arrived && pending.peek().is_none() {
             break;
         }
     }
@@ -502,7 +526,13 @@ pub fn run_with(
     // manoeuvres from the log
     let mut maneuvers: HashMap<Entity, Vec<ManeuverSummary>> = HashMap::new();
     let mut rejected = Vec::new();
-    let name = |e: &Entity| name_of.get(e).cloned().unwrap_or_else(|| format!("{e}"));
+    let name = |e: &Entity| {
+        bodies
+            .name_of
+            .get(e)
+            .cloned()
+            .unwrap_or_else(|| format!("{e}"))
+    };
     for ev in &world.resource::<SimLog>().events {
         let list = maneuvers.entry(ev.entity).or_default();
         match &ev.kind {
@@ -548,27 +578,17 @@ pub fn run_with(
             _ => {}
         }
     }
-    let mut uav_summaries = Vec::with_capacity(uavs.len());
-    for (n, e) in &uavs {
-        let m = world.get::<Motion>(*e).expect("UAV has Motion");
-        let f = world.get::<Flight>(*e).expect("UAV has Flight");
-        let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
-        let has_goal = world.get::<Uav>(*e).is_some_and(|u| u.goal.is_some());
-        let (po, pt, saturated_steps) = peak[e];
-        uav_summaries.push(UavSummary {
-            name: n.clone(),
-            final_position_m: m.position.to_array(),
-            final_heading_deg: f.heading.to_degrees(),
-            final_flight_path_deg: f.flight_path.to_degrees(),
-            final_speed_mps: f.speed,
-            peak_overload_g: po,
-            peak_overload_time_s: tidy_time(pt),
-            saturated_steps,
-            reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
-            maneuvers: maneuvers.remove(e).unwrap_or_default(),
-        });
+    let mut uav_summaries = Vec::with_capacity(bodies.every_uav.len());
+    for (n, e) in &bodies.every_uav {
+        let mut u = match bodies.removed.remove(e) {
+            Some(u) => u,
+            None => uav_summary(&world, &bodies, n, *e),
+        };
+        u.maneuvers = maneuvers.remove(e).unwrap_or_default();
+        uav_summaries.push(u);
     }
-    let by_bits: HashMap<u64, String> = name_of
+    let by_bits: HashMap<u64, String> = bodies
+        .name_of
         .iter()
         .map(|(e, n)| (e.to_bits(), n.clone()))
         .collect();
@@ -653,6 +673,7 @@ pub fn run_with(
         uavs: uav_summaries,
         encounters,
         loss_of_separation: losses,
+        events: event_log,
     })
 }
 

@@ -24,6 +24,7 @@ use crate::sim::{ObstacleBundle, SimConfig, UavBundle, Verification};
 use crate::verify::VerifyConfig;
 
 mod check;
+pub mod events;
 pub mod overrides;
 pub mod sweep_section;
 mod validate;
@@ -406,6 +407,10 @@ pub struct SceneFile {
     /// Ranges for `pn-avoid sweep` ([`crate::sweep`]).
     #[serde(default)]
     pub sweep: Option<sweep_section::SweepSpec>,
+    /// Timed events ([`events`]): spawn, remove, change a goal or an
+    /// obstacle's motion at a time.
+    #[serde(default)]
+    pub events: Vec<events::EventSpec>,
 }
 
 /// The JSON Schema of scene files (draft 2020-12), generated from the
@@ -438,6 +443,8 @@ pub struct Scene {
     pub obstacles: Vec<(String, ObstacleBundle)>,
     /// The sweep ranges, if the scene has a `sweep` section.
     pub sweep: Option<sweep_section::Sweep>,
+    /// Timed events, in the order they apply.
+    pub events: Vec<events::TimedEvent>,
 }
 
 /// Reads, parses and validates a scene file: RON, or JSON when its name

@@ -383,6 +383,38 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
             format!("must be {expected}, got {value}"),
         ));
     }
+    let spawned = f
+        .events
+        .iter()
+        .filter(|e| {
+            matches!(
+                e.action,
+                super::events::ActionSpec::SpawnUav(_)
+                    | super::events::ActionSpec::SpawnObstacle(_)
+            )
+        })
+        .count();
+    if uavs.len() + obstacles.len() + spawned > MAX_BODIES {
+        return Err(bad(
+            "scene",
+            "events",
+            format!(
+                "{} bodies with the spawned ones exceeds the limit of {MAX_BODIES}",
+                uavs.len() + obstacles.len() + spawned
+            ),
+        ));
+    }
+    let alive = super::events::Names {
+        uavs: uavs.iter().map(|(n, _)| n.clone()).collect(),
+        obstacles: obstacles.iter().map(|(n, _)| n.clone()).collect(),
+        used: uavs
+            .iter()
+            .map(|(n, _)| n.clone())
+            .chain(obstacles.iter().map(|(n, _)| n.clone()))
+            .collect(),
+    };
+    let events =
+        super::events::validate(c, &f.events, &defaults, dt, steps as u64, duration, alive)?;
     Ok(Scene {
         name: f.name,
         config,
@@ -392,5 +424,6 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         uavs,
         obstacles,
         sweep,
+        events,
     })
 }

@@ -195,6 +195,9 @@ fn encounter(scene: &Scene, sweep: &Sweep, seed: u64, index: u64) -> (Scene, Dra
     let until = 1.5 * d.t_ca + 10.0;
     s.steps = s.steps.min((until / s.config.dt).ceil() as u64).max(1);
     s.until_goals = false;
+    // one UAV and one obstacle: the scene's own bodies and events are not
+    // the sweep's
+    s.events.clear();
     (s, d)
 }
 
