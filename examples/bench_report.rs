@@ -177,10 +177,11 @@ fn plot(
     for (panel, group) in panels.iter().zip(&groups) {
         let mut c = ChartBuilder::on(panel)
             .caption(
-                format!(
-                    "Whole fixed step, {} (medians)",
-                    group.trim_start_matches("step_")
-                ),
+                match group.trim_start_matches("step_") {
+                    "1t" => "Whole step, one thread (criterion medians)".to_string(),
+                    "2t" => "Whole step, two threads (criterion medians)".to_string(),
+                    g => format!("Whole step, {g} (criterion medians)"),
+                },
                 ("sans-serif", 22),
             )
             .margin(15)
@@ -193,27 +194,46 @@ fn plot(
         c.configure_mesh()
             .x_desc("UAVs (and 10 % as many moving obstacles)")
             .y_desc("step time (ms)")
+            .x_label_formatter(&|v| format!("{v:.0}"))
+            .y_label_formatter(&|v| {
+                let s = format!("{v:.3}");
+                s.trim_end_matches('0').trim_end_matches('.').to_string()
+            })
             .draw()?;
         let mine: Vec<(&String, &Vec<(f64, f64)>)> = series
             .iter()
             .filter(|(k, _)| k.starts_with(group.as_str()))
             .collect();
-        for (k, (name, pts)) in mine.iter().enumerate() {
-            let colour = Palette99::pick(k * 3).to_rgba();
-            let dashed = name.contains("sphere");
-            let label = name.trim_start_matches(group.as_str()).trim().to_string();
+        // colour by method, line by scene: the crossing solid and thick
+        // with discs, the sphere thin with triangles
+        for (name, pts) in &mine {
+            let variant = name.trim_start_matches(group.as_str()).trim();
+            let (scene, method) = variant.split_once('/').unwrap_or((variant, ""));
+            let (colour, what) = match method {
+                "pn_verifier_off" => (RGBColor(31, 119, 180), "PN, verifier off"),
+                "pn_verifier_on" => (RGBColor(255, 127, 14), "PN, verifier on"),
+                "orca_verifier_off" => (RGBColor(214, 39, 40), "ORCA (dodgy_3d), verifier off"),
+                "pn_all_pairs" => (RGBColor(127, 127, 127), "PN, all-pairs sensing"),
+                _ => (RGBColor(148, 103, 189), method),
+            };
+            let sphere = scene == "sphere";
+            let width = if sphere { 1 } else { 3 };
             c.draw_series(LineSeries::new(
                 pts.iter().copied(),
-                colour.stroke_width(if dashed { 1 } else { 3 }),
+                colour.stroke_width(width),
             ))?
-            .label(label)
+            .label(format!("{scene}: {what}"))
             .legend(move |(x, y)| {
-                PathElement::new(
-                    vec![(x, y), (x + 20, y)],
-                    colour.stroke_width(if dashed { 1 } else { 3 }),
-                )
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
             });
-            c.draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))?;
+            if sphere {
+                c.draw_series(
+                    pts.iter()
+                        .map(|&p| TriangleMarker::new(p, 5, colour.filled())),
+                )?;
+            } else {
+                c.draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))?;
+            }
         }
         // slope 1 through the smallest PN point: linear cost
         if let Some((_, pts)) = mine.iter().find(|(k, _)| k.ends_with("pn_verifier_off"))

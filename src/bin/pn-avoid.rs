@@ -13,6 +13,8 @@ use pn_avoid::scene::overrides::Overrides;
 mod checks;
 #[path = "cli/compare.rs"]
 mod compare;
+#[path = "cli/figures.rs"]
+mod figures;
 #[path = "cli/shard.rs"]
 mod shard;
 use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint, sha256};
@@ -46,6 +48,10 @@ enum Command {
         /// Do not draw the plots.
         #[arg(long)]
         no_plots: bool,
+        /// Also write each figure as SVG (for papers; the overview of a
+        /// large scene makes a large file).
+        #[arg(long)]
+        svg: bool,
         /// Write a trajectory row per UAV every this many steps; 0: no
         /// trajectories.csv (default: 1 for scenes of up to 100 listed
         /// UAVs, else 0 — 10 000 UAVs every step would be gigabytes).
@@ -219,6 +225,7 @@ fn main() -> ExitCode {
             summary,
             trajectory_every,
             no_plots,
+            svg,
             threads,
         } => {
             if let Some(n) = threads {
@@ -230,7 +237,16 @@ fn main() -> ExitCode {
                 });
             }
             let overrides = overrides.into_overrides();
-            run(scene, &overrides, out, summary, trajectory_every, no_plots)
+            let formats = pn_avoid::report::plots::Formats { svg };
+            run(
+                scene,
+                &overrides,
+                out,
+                summary,
+                trajectory_every,
+                no_plots,
+                formats,
+            )
         }
         Command::Check {
             scene,
@@ -460,51 +476,6 @@ fn check(path: PathBuf, overrides: &Overrides, json: bool) -> ExitCode {
     }
 }
 
-fn plot(
-    out: &std::path::Path,
-    summary: &pn_avoid::run::Summary,
-    scene: &pn_avoid::scene::Scene,
-    tracks: &[Vec<pn_avoid::report::plots::TrackPoint>],
-) -> Result<(), Box<dyn std::error::Error>> {
-    use pn_avoid::report::plots;
-    // per-UAV figures for (up to 10) UAVs that manoeuvred
-    for (u, track) in summary
-        .uavs
-        .iter()
-        .zip(tracks)
-        .filter(|(u, _)| !u.maneuvers.is_empty())
-        .take(10)
-    {
-        // the expanded circle of every still obstacle it came close to (a
-        // moving obstacle's circle has no single place to draw)
-        let uav_r = scene
-            .uavs
-            .iter()
-            .find(|(n, _)| *n == u.name)
-            .map_or(0.0, |(_, b)| b.uav.radius);
-        let spheres: Vec<[f64; 4]> = summary
-            .encounters
-            .iter()
-            .filter(|e| e.uav == u.name && e.verdict != "clear_miss")
-            .filter_map(|e| scene.obstacles.iter().find(|(n, _)| *n == e.other))
-            .filter(|(_, b)| {
-                b.obstacle.path == pn_avoid::sim::ObstaclePath::Constant(glam::DVec3::ZERO)
-            })
-            .map(|(_, b)| {
-                let p = b.motion.position;
-                [p.x, p.y, p.z, b.obstacle.radius + uav_r]
-            })
-            .collect();
-        plots::uav_figures(out, &u.name, track, &spheres)?;
-    }
-    let flat: Vec<Vec<[f64; 2]>> = tracks
-        .iter()
-        .map(|t| t.iter().map(|p| [p.position[0], p.position[1]]).collect())
-        .collect();
-    plots::overview(out, summary, &flat)?;
-    Ok(())
-}
-
 /// `pn-avoid run`. Every output path is checked before the simulation:
 /// none may be the scene file (nor another output), and each is created
 /// then. Exit codes: 2 for bad input, an output that cannot be written or
@@ -518,6 +489,7 @@ fn run(
     summary_to: Option<String>,
     every: Option<u64>,
     no_plots: bool,
+    formats: pn_avoid::report::plots::Formats,
 ) -> ExitCode {
     use std::io::Write;
     let (scene, file) = match pn_avoid::scene::load_with(&path, overrides) {
@@ -582,7 +554,7 @@ fn run(
         None
     };
     let sink = writer.as_mut().map(|w| w as &mut dyn std::io::Write);
-    let mut tracks = Vec::new();
+    let mut tracks = pn_avoid::run::Tracks::default();
     let keep = (!no_plots).then_some(&mut tracks);
     // plots need samples even when no trajectories.csv is written
     let every = if every == 0 && !no_plots {
@@ -705,7 +677,7 @@ fn run(
         );
         return ExitCode::from(2);
     }
-    if !no_plots && let Err(e) = plot(&out, &summary, &scene, &tracks) {
+    if !no_plots && let Err(e) = figures::draw(&out, &summary, &tracks, formats) {
         eprintln!("error: plotting: {e} (the run's verdict above stands)");
         return ExitCode::from(2);
     }

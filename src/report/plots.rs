@@ -1,16 +1,20 @@
-//! PNG plots of a run (plotters, bitmap backend, the bundled DejaVu Sans font
-//! so no system font library is needed): for each UAV that manoeuvred, the
-//! paper's figures — avoidance-vector angle and heading against time
-//! (Fig. 7/11), normal overload against time (Fig. 8/12), the horizontal
-//! track with the obstacle circle (Fig. 14), the 3-D trajectory with the
-//! obstacle sphere (Fig. 9/13) — and a top-down overview of
-//! all tracks with the closest encounters marked.
+//! Figures of a run (plotters; PNG with the bundled DejaVu Sans font, so no
+//! system font library is needed, and SVG beside it when asked, for
+//! papers): for each UAV that manoeuvred, the paper's figures — heading,
+//! flight-path angle and the avoidance-vector angle θ against time, θ drawn
+//! against the angle of its manoeuvre's plane (Fig. 7/11), normal overload
+//! with its limit (Fig. 8/12), the horizontal track with the bodies it met
+//! and their paths (Fig. 14), the 3-D trajectory with their spheres (Fig.
+//! 9/13) — and a top-down overview of every track and obstacle with the
+//! closest encounters and collisions marked, each marker in the legend.
 
 use std::path::{Path, PathBuf};
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::run::Summary;
+use crate::guidance::Plane;
+use crate::run::{ObstacleTrack, Summary};
 
 pub use crate::run::TrackPoint;
 
@@ -25,6 +29,29 @@ fn init_font() {
 
 type PlotResult<T> = Result<T, Box<dyn std::error::Error>>;
 
+/// The formats figures are written in: PNG always, SVG beside it when
+/// `svg` (an overview of many tracks makes a large SVG).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Formats {
+    /// Also write `.svg`.
+    pub svg: bool,
+}
+
+/// Draws a figure with `$draw(root, args…)` into `$dir/$stem.png` (and
+/// `.svg`), pushing the files written onto `$files`.
+macro_rules! render {
+    ($files:expr, $formats:expr, $dir:expr, $stem:expr, $size:expr, $draw:ident ( $($arg:expr),* )) => {{
+        let png = $dir.join(format!("{}.png", $stem));
+        $draw(BitMapBackend::new(&png, $size).into_drawing_area(), $($arg),*)?;
+        $files.push(png);
+        if $formats.svg {
+            let svg = $dir.join(format!("{}.svg", $stem));
+            $draw(SVGBackend::new(&svg, $size).into_drawing_area(), $($arg),*)?;
+            $files.push(svg);
+        }
+    }};
+}
+
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = v.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
         (a.min(x), b.max(x))
@@ -32,8 +59,30 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-9);
+    // at least one unit (a metre, a degree, a second) shown, so a
+    // constant value is not drawn on a scale of 10⁻⁹
+    let pad = ((hi - lo) * 0.05).max(0.5 * (1.0 - (hi - lo)).max(0.0));
     (lo - pad, hi + pad)
+}
+
+/// Tick labels for an axis spanning `lo..hi`: at most the decimals a
+/// tick a hundredth of the span apart needs, trailing zeros dropped, so
+/// that metres read `2500`, not `2500.0`, and half-units `2.5`.
+fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let step = (hi - lo).abs() / 100.0;
+    let decimals = if step >= 1.0 || step <= 0.0 {
+        0
+    } else {
+        (-step.log10().floor()) as usize
+    };
+    move |v| {
+        let mut s = format!("{v:.decimals$}");
+        if s.contains('.') {
+            s = s.trim_end_matches('0').trim_end_matches('.').to_string();
+        }
+        // no "-0"
+        if s == "-0" { "0".to_string() } else { s }
+    }
 }
 
 /// A file-name stem for an entity name that is safe inside any directory:
@@ -56,159 +105,338 @@ pub fn file_stem(name: &str) -> String {
     out
 }
 
-/// Writes the per-UAV figures for `name`'s track; returns the files written
-/// (named from [`file_stem`]`(name)`).
-/// `spheres` are the expanded obstacles (centre x, y, z and radius R_p, m),
-/// drawn as spheres on the 3-D trajectory and as circles on the horizontal
-/// track.
-pub fn uav_figures(
-    dir: &Path,
-    name: &str,
-    track: &[TrackPoint],
-    spheres: &[[f64; 4]],
-) -> PlotResult<Vec<PathBuf>> {
+/// A body a UAV met, for its figures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Met {
+    /// Its name.
+    pub name: String,
+    /// The expanded radius R_p (its radius plus the UAV's), m.
+    pub expanded_radius: f64,
+    /// Its centre over the run, m (one point for a still body).
+    pub path: Vec<[f64; 3]>,
+    /// Its centre at the closest approach, m.
+    pub at_closest: [f64; 3],
+}
+
+/// What the per-UAV figures show.
+#[derive(Debug, Clone, Copy)]
+pub struct UavFigures<'a> {
+    /// The UAV's name.
+    pub name: &'a str,
+    /// Its samples.
+    pub track: &'a [TrackPoint],
+    /// Its overload limit, g.
+    pub max_overload_g: f64,
+    /// The bodies it came close to.
+    pub met: &'a [Met],
+}
+
+/// Writes the per-UAV figures; returns the files written (named from
+/// [`file_stem`] of the UAV's name).
+pub fn uav_figures(dir: &Path, fig: &UavFigures, formats: Formats) -> PlotResult<Vec<PathBuf>> {
     init_font();
-    let circles: Vec<(f64, f64, f64)> = spheres.iter().map(|s| (s[0], s[1], s[3])).collect();
-    let circles = &circles[..];
     let mut files = vec![];
-    let stem = file_stem(name);
-    // Fig. 7/11: θ and ψ against time
-    let f = dir.join(format!("{stem}_heading.png"));
+    let stem = file_stem(fig.name);
+    render!(
+        files,
+        formats,
+        dir,
+        format!("{stem}_heading"),
+        (900, 700),
+        draw_angles(fig)
+    );
+    render!(
+        files,
+        formats,
+        dir,
+        format!("{stem}_overload"),
+        (900, 500),
+        draw_overload(fig)
+    );
+    render!(
+        files,
+        formats,
+        dir,
+        format!("{stem}_track"),
+        (800, 800),
+        draw_track(fig)
+    );
+    render!(
+        files,
+        formats,
+        dir,
+        format!("{stem}_3d"),
+        (900, 800),
+        draw_3d(fig)
+    );
+    Ok(files)
+}
+
+/// The runs of consecutive samples where `value` is defined, each a line.
+fn runs(track: &[TrackPoint], value: impl Fn(&TrackPoint) -> Option<f64>) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![];
+    let mut open = false;
+    for p in track {
+        match value(p) {
+            Some(v) if open => out.last_mut().expect("open").push((p.t, v)),
+            Some(v) => {
+                out.push(vec![(p.t, v)]);
+                open = true;
+            }
+            None => open = false,
+        }
+    }
+    out
+}
+
+/// Fig. 7/11 in two panels sharing the time axis: heading ψ with θ of the
+/// horizontal manoeuvres (their θ is a heading), and flight-path angle φ
+/// with θ of the vertical ones (a flight-path angle); θ is drawn only
+/// while a manoeuvre is under way, with gaps between manoeuvres.
+fn draw_angles<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &UavFigures) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let root = root.titled(
+        &format!("{}: angles against time", fig.name),
+        ("sans-serif", 22),
+    )?;
+    let panels = root.split_evenly((2, 1));
+    let track = fig.track;
+    let (t0, t1) = range(track.iter().map(|p| p.t));
+    let theta =
+        |plane: Plane| move |p: &TrackPoint| p.theta_deg.filter(|_| p.theta_plane == Some(plane));
+    let rows = [
+        (
+            Plane::Horizontal,
+            "heading ψ",
+            RGBColor(31, 119, 180),
+            "θ of a horizontal manoeuvre",
+            RGBColor(214, 39, 40),
+            "heading (deg)",
+        ),
+        (
+            Plane::Vertical,
+            "flight-path angle φ",
+            RGBColor(44, 160, 44),
+            "θ of a vertical manoeuvre",
+            RGBColor(148, 103, 189),
+            "flight-path angle (deg)",
+        ),
+    ];
+    for (panel, (plane, own_label, own_colour, theta_label, theta_colour, y_desc)) in
+        panels.iter().zip(rows)
     {
-        let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let (t0, t1) = range(track.iter().map(|p| p.t));
+        let own = |p: &TrackPoint| match plane {
+            Plane::Horizontal => p.heading_deg,
+            Plane::Vertical => p.flight_path_deg,
+        };
         let (a0, a1) = range(
             track
                 .iter()
-                .flat_map(|p| [Some(p.heading_deg), p.theta_deg])
-                .flatten(),
+                .map(own)
+                .chain(track.iter().filter_map(theta(plane))),
         );
-        let mut c = ChartBuilder::on(&root)
-            .caption(
-                format!("{name}: avoidance-vector angle and heading"),
-                ("sans-serif", 22),
-            )
-            .margin(12)
-            .x_label_area_size(40)
+        let mut c = ChartBuilder::on(panel)
+            .margin(10)
+            .x_label_area_size(35)
             .y_label_area_size(60)
             .build_cartesian_2d(t0..t1, a0..a1)?;
         c.configure_mesh()
             .x_desc("time (s)")
-            .y_desc("angle (deg)")
+            .y_desc(y_desc)
+            .x_label_formatter(&ticks(t0, t1))
+            .y_label_formatter(&ticks(a0, a1))
             .draw()?;
         c.draw_series(LineSeries::new(
-            track.iter().map(|p| (p.t, p.heading_deg)),
-            &BLUE,
+            track.iter().map(|p| (p.t, own(p))),
+            own_colour.stroke_width(2),
         ))?
-        .label("heading ψ")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-        c.draw_series(LineSeries::new(
-            track.iter().filter_map(|p| p.theta_deg.map(|a| (p.t, a))),
-            &RED,
-        ))?
-        .label("avoidance vector θ")
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
+        .label(own_label)
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], own_colour.stroke_width(2))
+        });
+        for (k, seg) in runs(track, theta(plane)).into_iter().enumerate() {
+            let s = c.draw_series(LineSeries::new(seg, theta_colour.stroke_width(2)))?;
+            if k == 0 {
+                s.label(theta_label).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], theta_colour.stroke_width(2))
+                });
+            }
+        }
         c.configure_series_labels()
             .border_style(BLACK)
-            .background_style(WHITE)
+            .background_style(WHITE.mix(0.9))
             .draw()?;
-        root.present()?;
     }
-    files.push(f);
-    // Fig. 8/12: normal overload against time
-    let f = dir.join(format!("{stem}_overload.png"));
-    {
-        let root = BitMapBackend::new(&f, (900, 500)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let (t0, t1) = range(track.iter().map(|p| p.t));
-        let (_, n1) = range(track.iter().map(|p| p.overload_g));
-        let mut c = ChartBuilder::on(&root)
-            .caption(
-                format!("{name}: commanded normal overload"),
-                ("sans-serif", 22),
-            )
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(60)
-            .build_cartesian_2d(t0..t1, 0.0..n1.max(1e-3))?;
-        c.configure_mesh()
-            .x_desc("time (s)")
-            .y_desc("overload (g)")
-            .draw()?;
-        c.draw_series(LineSeries::new(
-            track.iter().map(|p| (p.t, p.overload_g)),
-            &BLUE,
-        ))?;
-        root.present()?;
-    }
-    files.push(f);
-    // Fig. 14: the horizontal track with the obstacle circles, equal axes
-    let f = dir.join(format!("{stem}_track.png"));
-    {
-        let root = BitMapBackend::new(&f, (800, 800)).into_drawing_area();
-        root.fill(&WHITE)?;
-        let xs = track
-            .iter()
-            .map(|p| p.position[0])
-            .chain(circles.iter().flat_map(|c| [c.0 - c.2, c.0 + c.2]));
-        let ys = track
-            .iter()
-            .map(|p| p.position[1])
-            .chain(circles.iter().flat_map(|c| [c.1 - c.2, c.1 + c.2]));
-        let ((x0, x1), (y0, y1)) = (range(xs), range(ys));
-        let half = 0.5 * (x1 - x0).max(y1 - y0);
-        let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-        let mut c = ChartBuilder::on(&root)
-            .caption(format!("{name}: horizontal track"), ("sans-serif", 22))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(70)
-            .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
-        c.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw()?;
-        for &(ox, oy, r) in circles {
-            let n = 200;
-            c.draw_series(LineSeries::new(
-                (0..=n).map(|k| {
-                    let a = k as f64 / n as f64 * std::f64::consts::TAU;
-                    (ox + r * a.cos(), oy + r * a.sin())
-                }),
-                &RED,
-            ))?;
-        }
-        c.draw_series(LineSeries::new(
-            track.iter().map(|p| (p.position[0], p.position[1])),
-            &BLUE,
-        ))?;
-        root.present()?;
-    }
-    files.push(f);
-    files.push(trajectory_3d(dir, name, track, spheres)?);
-    Ok(files)
+    root.present()?;
+    Ok(())
 }
 
-/// Fig. 9/13: the 3-D trajectory with the expanded obstacle spheres (a
-/// wireframe of parallels and meridians), equal scales, z up.
-fn trajectory_3d(
-    dir: &Path,
-    name: &str,
-    track: &[TrackPoint],
-    spheres: &[[f64; 4]],
-) -> PlotResult<PathBuf> {
-    let f = dir.join(format!("{}_3d.png", file_stem(name)));
-    draw_3d(&f, name, track, spheres)?;
-    Ok(f)
-}
-
-fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> PlotResult<()> {
-    let root = BitMapBackend::new(f, (900, 800)).into_drawing_area();
+/// Fig. 8/12: the commanded normal overload and its limit.
+fn draw_overload<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    fig: &UavFigures,
+) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
     root.fill(&WHITE)?;
+    let track = fig.track;
+    let (t0, t1) = range(track.iter().map(|p| p.t));
+    let peak = track.iter().map(|p| p.overload_g).fold(0.0, f64::max);
+    let top = 1.1 * peak.max(fig.max_overload_g).max(1e-3);
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!("{}: commanded normal overload", fig.name),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(t0..t1, 0.0..top)?;
+    c.configure_mesh()
+        .x_desc("time (s)")
+        .y_desc("overload (g)")
+        .x_label_formatter(&ticks(t0, t1))
+        .y_label_formatter(&ticks(0.0, top))
+        .draw()?;
+    let blue = RGBColor(31, 119, 180);
+    c.draw_series(LineSeries::new(
+        track.iter().map(|p| (p.t, p.overload_g)),
+        blue.stroke_width(2),
+    ))?
+    .label("overload")
+    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    let red = RGBColor(214, 39, 40);
+    c.draw_series(LineSeries::new(
+        [(t0, fig.max_overload_g), (t1, fig.max_overload_g)],
+        red.stroke_width(2),
+    ))?
+    .label(format!("limit, {} g", fig.max_overload_g))
+    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    c.configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.9))
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// A circle of `r` around `(x, y)`, as a closed line.
+fn circle(x: f64, y: f64, r: f64) -> impl Iterator<Item = (f64, f64)> {
+    let n = 360;
+    (0..=n).map(move |k| {
+        let a = k as f64 / n as f64 * std::f64::consts::TAU;
+        (x + r * a.cos(), y + r * a.sin())
+    })
+}
+
+/// Fig. 14: the horizontal track, equal axes, with each body met: its
+/// path and its expanded circle at the closest approach.
+fn draw_track<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &UavFigures) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let track = fig.track;
+    let xs = track
+        .iter()
+        .map(|p| p.position[0])
+        .chain(fig.met.iter().flat_map(|m| {
+            [
+                m.at_closest[0] - m.expanded_radius,
+                m.at_closest[0] + m.expanded_radius,
+            ]
+        }));
+    let ys = track
+        .iter()
+        .map(|p| p.position[1])
+        .chain(fig.met.iter().flat_map(|m| {
+            [
+                m.at_closest[1] - m.expanded_radius,
+                m.at_closest[1] + m.expanded_radius,
+            ]
+        }));
+    let ((x0, x1), (y0, y1)) = (range(xs), range(ys));
+    let half = 0.5 * (x1 - x0).max(y1 - y0);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (xr, yr) = ((cx - half, cx + half), (cy - half, cy + half));
+    let mut c = ChartBuilder::on(&root)
+        .caption(
+            format!("{}: horizontal track", fig.name),
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
+    c.configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&ticks(xr.0, xr.1))
+        .y_label_formatter(&ticks(yr.0, yr.1))
+        .draw()?;
+    let red = RGBColor(214, 39, 40);
+    let clip = |p: &[f64; 3]| (p[0].clamp(xr.0, xr.1), p[1].clamp(yr.0, yr.1));
+    for (k, m) in fig.met.iter().enumerate() {
+        let s = c.draw_series(LineSeries::new(
+            circle(m.at_closest[0], m.at_closest[1], m.expanded_radius),
+            red.stroke_width(2),
+        ))?;
+        if k == 0 {
+            s.label("R_p of a body met, at the closest approach")
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
+                });
+        }
+    }
+    let mut path_labelled = false;
+    for m in fig.met.iter().filter(|m| m.path.len() > 1) {
+        let s = c.draw_series(LineSeries::new(m.path.iter().map(clip), red.mix(0.5)))?;
+        if !path_labelled {
+            path_labelled = true;
+            s.label("its path")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.mix(0.5)));
+        }
+    }
+    let blue = RGBColor(31, 119, 180);
+    c.draw_series(LineSeries::new(
+        track.iter().map(|p| (p.position[0], p.position[1])),
+        blue.stroke_width(2),
+    ))?
+    .label(fig.name.to_string())
+    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    c.configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.9))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    root.present()?;
+    Ok(())
+}
+
+/// Fig. 9/13: the 3-D trajectory with the expanded spheres of the bodies
+/// met at the closest approach (a wireframe of parallels and meridians)
+/// and their paths, equal scales, z up.
+fn draw_3d<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, fig: &UavFigures) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    root.fill(&WHITE)?;
+    let track = fig.track;
     let axis = |i: usize| {
         range(
             track
                 .iter()
                 .map(|p| p.position[i])
-                .chain(spheres.iter().flat_map(|s| [s[i] - s[3], s[i] + s[3]])),
+                .chain(fig.met.iter().flat_map(|m| {
+                    [
+                        m.at_closest[i] - m.expanded_radius,
+                        m.at_closest[i] + m.expanded_radius,
+                    ]
+                })),
         )
     };
     let (x, y, z) = (axis(0), axis(1), axis(2));
@@ -217,7 +445,7 @@ fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> 
     let span = |r: (f64, f64)| mid(r) - half..mid(r) + half;
     let mut c = ChartBuilder::on(&root)
         .caption(
-            format!("{name}: 3-D trajectory (x, y, z in m; z up)"),
+            format!("{}: 3-D trajectory (x, y, z in m; z up)", fig.name),
             ("sans-serif", 22),
         )
         .margin(20)
@@ -229,25 +457,37 @@ fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> 
         p.scale = 0.85;
         p.into_matrix()
     });
+    let (lo, hi) = (
+        mid(x).min(mid(y)).min(mid(z)) - half,
+        mid(x).max(mid(y)).max(mid(z)) + half,
+    );
     c.configure_axes()
         .light_grid_style(BLACK.mix(0.1))
         .max_light_lines(3)
+        .x_formatter(&ticks(lo, hi))
+        .y_formatter(&ticks(lo, hi))
+        .z_formatter(&ticks(lo, hi))
         .draw()?;
     let n = 72;
-    let red = RED.mix(0.45);
-    for s in spheres {
+    let red = RGBColor(214, 39, 40);
+    let inside = |p: &[f64; 3]| {
+        let (a, b, c) = (span(x), span(y), span(z));
+        a.contains(&p[0]) && b.contains(&p[1]) && c.contains(&p[2])
+    };
+    for m in fig.met {
+        let (s, r) = (m.at_closest, m.expanded_radius);
         let at = |lat: f64, lon: f64| {
             (
-                s[0] + s[3] * lat.cos() * lon.cos(),
-                s[2] + s[3] * lat.sin(),
-                s[1] + s[3] * lat.cos() * lon.sin(),
+                s[0] + r * lat.cos() * lon.cos(),
+                s[2] + r * lat.sin(),
+                s[1] + r * lat.cos() * lon.sin(),
             )
         };
         for k in -3..=3 {
             let lat = k as f64 * std::f64::consts::FRAC_PI_8;
             c.draw_series(LineSeries::new(
                 (0..=n).map(|j| at(lat, j as f64 / n as f64 * std::f64::consts::TAU)),
-                red,
+                red.mix(0.45),
             ))?;
         }
         for k in 0..8 {
@@ -259,19 +499,26 @@ fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> 
                         lon,
                     )
                 }),
-                red,
+                red.mix(0.45),
+            ))?;
+        }
+        if m.path.len() > 1 {
+            c.draw_series(LineSeries::new(
+                m.path
+                    .iter()
+                    .filter(|p| inside(p))
+                    .map(|p| (p[0], p[2], p[1])),
+                red.mix(0.6),
             ))?;
         }
     }
     // shadows on the floor, for depth
     let floor = mid(z) - half;
-    for s in spheres {
+    for m in fig.met {
+        let s = m.at_closest;
         c.draw_series(LineSeries::new(
-            (0..=n).map(|j| {
-                let a = j as f64 / n as f64 * std::f64::consts::TAU;
-                (s[0] + s[3] * a.cos(), floor, s[1] + s[3] * a.sin())
-            }),
-            RED.mix(0.25),
+            circle(s[0], s[1], m.expanded_radius).map(|(a, b)| (a, floor, b)),
+            red.mix(0.25),
         ))?;
     }
     c.draw_series(LineSeries::new(
@@ -282,79 +529,149 @@ fn draw_3d(f: &Path, name: &str, track: &[TrackPoint], spheres: &[[f64; 4]]) -> 
         track
             .iter()
             .map(|p| (p.position[0], p.position[2], p.position[1])),
-        BLUE.stroke_width(2),
+        RGBColor(31, 119, 180).stroke_width(2),
     ))?;
     root.present()?;
     Ok(())
 }
 
-/// A top-down overview of every track (each a thin line), the closest
-/// encounters (orange) and any collision (red).
-pub fn overview(dir: &Path, summary: &Summary, tracks: &[Vec<[f64; 2]>]) -> PlotResult<PathBuf> {
+/// A top-down overview of every track (each a thin line) and obstacle
+/// (its circle where it started, and its path), the ten closest
+/// encounters and every collision, each kind in the legend.
+pub fn overview(
+    dir: &Path,
+    summary: &Summary,
+    tracks: &[Vec<[f64; 2]>],
+    obstacles: &[ObstacleTrack],
+    formats: Formats,
+) -> PlotResult<Vec<PathBuf>> {
     init_font();
-    let f = dir.join("overview.png");
-    draw_overview(&f, summary, tracks)?;
-    Ok(f)
+    let mut files = vec![];
+    render!(
+        files,
+        formats,
+        dir,
+        "overview",
+        (1000, 1000),
+        draw_overview(summary, tracks, obstacles)
+    );
+    Ok(files)
 }
 
-fn draw_overview(f: &Path, summary: &Summary, tracks: &[Vec<[f64; 2]>]) -> PlotResult<()> {
-    let root = BitMapBackend::new(f, (1000, 1000)).into_drawing_area();
+fn draw_overview<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    summary: &Summary,
+    tracks: &[Vec<[f64; 2]>],
+    obstacles: &[ObstacleTrack],
+) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
     root.fill(&WHITE)?;
+    let first = |o: &ObstacleTrack| o.points.first().map(|p| (p[1], p[2], o.radius));
     let ((x0, x1), (y0, y1)) = (
-        range(tracks.iter().flatten().map(|p| p[0])),
-        range(tracks.iter().flatten().map(|p| p[1])),
+        range(
+            tracks.iter().flatten().map(|p| p[0]).chain(
+                obstacles
+                    .iter()
+                    .filter_map(first)
+                    .flat_map(|(x, _, r)| [x - r, x + r]),
+            ),
+        ),
+        range(
+            tracks.iter().flatten().map(|p| p[1]).chain(
+                obstacles
+                    .iter()
+                    .filter_map(first)
+                    .flat_map(|(_, y, r)| [y - r, y + r]),
+            ),
+        ),
     );
     let half = 0.5 * (x1 - x0).max(y1 - y0);
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
-    let collisions = summary
+    let (xr, yr) = ((cx - half, cx + half), (cy - half, cy + half));
+    let collisions: Vec<_> = summary
         .encounters
         .iter()
         .filter(|e| e.verdict == "collision")
-        .count();
+        .collect();
     let mut c = ChartBuilder::on(&root)
         .caption(
             format!(
-                "{}: {} tracks, {} collisions",
+                "{}: {} UAV tracks, {} obstacles, {} collisions",
                 summary.scene,
                 tracks.len(),
-                collisions
+                obstacles.len(),
+                collisions.len()
             ),
             ("sans-serif", 22),
         )
         .margin(12)
         .x_label_area_size(40)
         .y_label_area_size(70)
-        .build_cartesian_2d(cx - half..cx + half, cy - half..cy + half)?;
-    c.configure_mesh().x_desc("x (m)").y_desc("y (m)").draw()?;
-    let line = RGBColor(70, 110, 200).mix(0.35);
-    for t in tracks {
-        c.draw_series(LineSeries::new(t.iter().map(|p| (p[0], p[1])), line))?;
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)?;
+    c.configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m)")
+        .x_label_formatter(&ticks(xr.0, xr.1))
+        .y_label_formatter(&ticks(yr.0, yr.1))
+        .draw()?;
+    let line = RGBColor(31, 119, 180).mix(0.35);
+    for (k, t) in tracks.iter().enumerate() {
+        let s = c.draw_series(LineSeries::new(t.iter().map(|p| (p[0], p[1])), line))?;
+        if k == 0 {
+            s.label("UAV tracks")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line));
+        }
+    }
+    let grey = RGBColor(90, 90, 90);
+    let clip = |p: &[f64; 4]| (p[1].clamp(xr.0, xr.1), p[2].clamp(yr.0, yr.1));
+    for (k, o) in obstacles.iter().enumerate() {
+        let Some((x, y, r)) = first(o) else { continue };
+        let s = c.draw_series(LineSeries::new(circle(x, y, r), grey.stroke_width(1)))?;
+        if k == 0 {
+            s.label("obstacles, where they started (radius) and their paths")
+                .legend(move |(x, y)| Circle::new((x + 10, y), 5, grey.stroke_width(1)));
+        }
+        if o.points.len() > 1 {
+            c.draw_series(LineSeries::new(o.points.iter().map(clip), grey.mix(0.5)))?;
+        }
     }
     let mut closest: Vec<_> = summary.encounters.iter().collect();
     closest.sort_by(|a, b| a.min_clearance_m.total_cmp(&b.min_clearance_m));
-    for e in closest.iter().take(10) {
-        let colour = if e.verdict == "collision" {
-            RED
-        } else {
-            RGBColor(255, 140, 0)
-        };
-        c.draw_series(std::iter::once(Circle::new(
-            (e.uav_position_m[0], e.uav_position_m[1]),
-            6,
-            colour.stroke_width(2),
-        )))?;
+    let orange = RGBColor(255, 127, 14);
+    let closest: Vec<_> = closest.into_iter().take(10).collect();
+    if !closest.is_empty() {
+        c.draw_series(closest.iter().map(|e| {
+            Circle::new(
+                (e.uav_position_m[0], e.uav_position_m[1]),
+                6,
+                orange.stroke_width(2),
+            )
+        }))?
+        .label(format!(
+            "the {} closest encounters (the UAV's place)",
+            closest.len()
+        ))
+        .legend(move |(x, y)| Circle::new((x + 10, y), 6, orange.stroke_width(2)));
     }
-    for e in summary
-        .encounters
-        .iter()
-        .filter(|e| e.verdict == "collision")
-    {
-        c.draw_series(std::iter::once(Cross::new(
-            (e.uav_position_m[0], e.uav_position_m[1]),
-            8,
-            RED.stroke_width(2),
-        )))?;
+    if !collisions.is_empty() {
+        let red = RGBColor(214, 39, 40);
+        c.draw_series(collisions.iter().map(|e| {
+            Cross::new(
+                (e.uav_position_m[0], e.uav_position_m[1]),
+                8,
+                red.stroke_width(2),
+            )
+        }))?
+        .label("collisions")
+        .legend(move |(x, y)| Cross::new((x + 10, y), 8, red.stroke_width(2)));
     }
+    c.configure_series_labels()
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.9))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
     root.present()?;
     Ok(())
 }
@@ -364,13 +681,18 @@ fn draw_overview(f: &Path, summary: &Summary, tracks: &[Vec<[f64; 2]>]) -> PlotR
 pub fn clearance_histogram(dir: &Path, agg: &crate::sweep::Aggregate) -> PlotResult<PathBuf> {
     init_font();
     let f = dir.join("clearance_histogram.png");
-    draw_histogram(&f, agg)?;
+    draw_histogram(BitMapBackend::new(&f, (1000, 550)).into_drawing_area(), agg)?;
     Ok(f)
 }
 
-fn draw_histogram(f: &Path, agg: &crate::sweep::Aggregate) -> PlotResult<()> {
+fn draw_histogram<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    agg: &crate::sweep::Aggregate,
+) -> PlotResult<()>
+where
+    DB::ErrorType: 'static,
+{
     use crate::sweep::HISTOGRAM_EDGES as E;
-    let root = BitMapBackend::new(f, (1000, 550)).into_drawing_area();
     root.fill(&WHITE)?;
     let labels: Vec<String> = (0..E.len())
         .map(|k| match (k, E.get(k + 1)) {
@@ -412,7 +734,11 @@ fn draw_histogram(f: &Path, agg: &crate::sweep::Aggregate) -> PlotResult<()> {
         .y_desc("runs")
         .draw()?;
     c.draw_series(agg.clearance_histogram.iter().enumerate().map(|(k, &n)| {
-        let colour = if k == 0 { RED } else { RGBColor(70, 110, 200) };
+        let colour = if k == 0 {
+            RGBColor(214, 39, 40)
+        } else {
+            RGBColor(31, 119, 180)
+        };
         Rectangle::new(
             [(SegmentValue::Exact(k), 0), (SegmentValue::Exact(k + 1), n)],
             colour.filled(),
@@ -420,4 +746,48 @@ fn draw_histogram(f: &Path, agg: &crate::sweep::Aggregate) -> PlotResult<()> {
     }))?;
     root.present()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_labels_carry_only_the_decimals_the_ticks_need() {
+        let km = ticks(-3000.0, 3000.0);
+        assert_eq!(
+            (km(&2500.0), km(&-500.0), km(&0.0)),
+            ("2500".into(), "-500".into(), "0".into())
+        );
+        let g = ticks(0.0, 5.5);
+        assert_eq!(
+            (g(&5.0), g(&2.5), g(&0.0)),
+            ("5".into(), "2.5".into(), "0".into())
+        );
+        assert_eq!(ticks(0.0, 0.5)(&0.25), "0.25");
+        assert_eq!(ticks(-1.0, 1.0)(&-0.0), "0");
+        assert_eq!(ticks(-1.0, 1.0)(&-0.1), "-0.1");
+    }
+
+    #[test]
+    fn theta_is_split_into_its_manoeuvres() {
+        let p = |t: f64, th: Option<f64>| TrackPoint {
+            t,
+            position: [0.0; 3],
+            heading_deg: 0.0,
+            flight_path_deg: 0.0,
+            theta_deg: th,
+            theta_plane: th.map(|_| Plane::Horizontal),
+            overload_g: 0.0,
+        };
+        let track = [
+            p(0.0, None),
+            p(1.0, Some(5.0)),
+            p(2.0, Some(6.0)),
+            p(3.0, None),
+            p(4.0, Some(7.0)),
+        ];
+        let r = runs(&track, |p| p.theta_deg);
+        assert_eq!(r, vec![vec![(1.0, 5.0), (2.0, 6.0)], vec![(4.0, 7.0)]]);
+    }
 }

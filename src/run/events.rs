@@ -42,6 +42,8 @@ pub(super) struct Bodies {
     pub every_uav: Vec<(String, Entity)>,
     /// A UAV's place in `every_uav`.
     pub index: HashMap<Entity, usize>,
+    /// An obstacle's place among every obstacle of the run.
+    pub obstacle_index: HashMap<Entity, usize>,
     /// Every body's name (removed ones too: encounters name them).
     pub name_of: HashMap<Entity, String>,
     /// The bodies in the world, by name.
@@ -65,6 +67,7 @@ impl Bodies {
     }
 
     pub fn add_obstacle(&mut self, name: String, e: Entity) {
+        self.obstacle_index.insert(e, self.obstacle_index.len());
         self.obstacles.push((name.clone(), e));
         self.name_of.insert(e, name.clone());
         self.by_name.insert(name, e);
@@ -87,6 +90,7 @@ pub(super) fn uav_summary(world: &World, bodies: &Bodies, name: &str, e: Entity)
         final_speed_mps: f.speed,
         peak_overload_g: po,
         peak_overload_time_s: tidy_time(pt),
+        max_overload_g: world.get::<Uav>(e).map_or(0.0, |u| u.max_overload),
         saturated_steps,
         reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
         spawned_s: bodies.spawned_at.get(&e).copied(),

@@ -27,10 +27,57 @@ pub struct TrackPoint {
     pub position: [f64; 3],
     /// Heading, degrees.
     pub heading_deg: f64,
+    /// Flight-path angle, degrees.
+    pub flight_path_deg: f64,
     /// Avoidance-vector angle θ, degrees, during a manoeuvre.
     pub theta_deg: Option<f64>,
+    /// The plane θ is measured in: in the horizontal one it is a heading,
+    /// in the vertical one a flight-path angle.
+    pub theta_plane: Option<crate::guidance::Plane>,
     /// Commanded normal overload, g.
     pub overload_g: f64,
+}
+
+/// One obstacle's samples (the figures' input, `plots`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ObstacleTrack {
+    /// Name.
+    pub name: String,
+    /// Radius, m.
+    pub radius: f64,
+    /// Samples: time (s) and centre (m).
+    pub points: Vec<[f64; 4]>,
+}
+
+impl ObstacleTrack {
+    /// Its centre at time `t` (s), interpolated between samples (clamped
+    /// to its first and last); `None` without samples.
+    pub fn at(&self, t: f64) -> Option<[f64; 3]> {
+        let k = self.points.partition_point(|p| p[0] < t);
+        let (a, b) = match (k.checked_sub(1), self.points.get(k)) {
+            (Some(i), Some(b)) => (self.points[i], *b),
+            (None, Some(b)) => (*b, *b),
+            (Some(i), None) => (self.points[i], self.points[i]),
+            (None, None) => return None,
+        };
+        let f = if b[0] > a[0] {
+            ((t - a[0]) / (b[0] - a[0])).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        Some([1, 2, 3].map(|i| a[i] + f * (b[i] - a[i])))
+    }
+}
+
+/// What a run keeps for its figures.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Tracks {
+    /// Per UAV of the run, in the summary's order (until it arrives).
+    pub uavs: Vec<Vec<TrackPoint>>,
+    /// Each UAV's radius, m, in the same order.
+    pub uav_radii: Vec<f64>,
+    /// Per obstacle of the run, in spawn order.
+    pub obstacles: Vec<ObstacleTrack>,
 }
 
 /// One manoeuvre in the summary.
@@ -80,6 +127,8 @@ pub struct UavSummary {
     pub peak_overload_g: f64,
     /// Its time, s.
     pub peak_overload_time_s: f64,
+    /// Its maximum overload (the limit), g.
+    pub max_overload_g: f64,
     /// Steps in which the demanded overload exceeded the maximum (the
     /// command was saturated).
     pub saturated_steps: u64,
@@ -356,7 +405,7 @@ pub fn run_with(
     scene: &Scene,
     mut trajectory: Option<&mut dyn std::io::Write>,
     every: u64,
-    mut tracks: Option<&mut Vec<Vec<TrackPoint>>>,
+    mut tracks: Option<&mut Tracks>,
     mut progress: impl FnMut(u64, u64),
 ) -> std::io::Result<Summary> {
     let every = every.max(1);
@@ -414,30 +463,50 @@ pub fn run_with(
                 )
             }));
             obstacles_before.clear();
-            if trajectory.is_some() {
-                obstacles_before.extend(
-                    obstacles
-                        .iter()
-                        .map(|(_, e)| *world.get::<Motion>(*e).expect("obstacle has Motion")),
-                );
-            }
+            obstacles_before.extend(
+                obstacles
+                    .iter()
+                    .map(|(_, e)| *world.get::<Motion>(*e).expect("obstacle has Motion")),
+            );
         }
         schedule.run(&mut world);
         if let Some(tr) = tracks.as_mut().filter(|_| record) {
-            tr.resize(bodies.every_uav.len(), Vec::new());
+            tr.uavs.resize(bodies.every_uav.len(), Vec::new());
+            for (_, e) in &bodies.every_uav[tr.uav_radii.len()..] {
+                tr.uav_radii
+                    .push(world.get::<Uav>(*e).map_or(0.0, |u| u.radius));
+            }
+            let t = steps as f64 * dt;
             for ((_, e), (m, f, arrived)) in uavs.iter().zip(&before) {
                 if *arrived {
                     continue;
                 }
                 let k = bodies.index[e];
                 let g = world.get::<Guidance>(*e).expect("UAV has Guidance");
-                tr[k].push(TrackPoint {
-                    t: steps as f64 * dt,
+                tr.uavs[k].push(TrackPoint {
+                    t,
                     position: m.position.to_array(),
                     heading_deg: f.heading.to_degrees(),
+                    flight_path_deg: f.flight_path.to_degrees(),
                     theta_deg: g.theta.map(f64::to_degrees),
+                    theta_plane: g.theta.and(g.side).map(|s| s.plane()),
                     overload_g: g.overload,
                 });
+            }
+            for ((n, e), m) in obstacles.iter().zip(&obstacles_before) {
+                let k = bodies.obstacle_index[e];
+                if tr.obstacles.len() <= k {
+                    tr.obstacles.resize(k + 1, ObstacleTrack::default());
+                }
+                let o = &mut tr.obstacles[k];
+                if o.name.is_empty() {
+                    o.name = n.clone();
+                    o.radius = world
+                        .get::<crate::sim::Obstacle>(*e)
+                        .map_or(0.0, |o| o.radius);
+                }
+                let p = m.position;
+                o.points.push([t, p.x, p.y, p.z]);
             }
         }
         if let Some(w) = trajectory.as_mut().filter(|_| record) {
