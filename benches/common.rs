@@ -229,7 +229,7 @@ pub fn bench_config() -> SimConfig {
 
 /// Spawns `n` UAVs and `n / 10` moving obstacles of `kind` (seeded).
 pub fn spawn_scene(kind: Kind, n: usize, world: &mut World) {
-    use pn_avoid::sim::scenarios::*;
+    use pn_avoid::scene::generators::*;
     let scale = (n as f64 / 1000.0).sqrt();
     match kind {
         Kind::Crossing => {

@@ -13,7 +13,7 @@ use std::time::Duration;
 use bevy_app::{App, FixedUpdate};
 use bevy_ecs::prelude::*;
 use bevy_time::{TimePlugin, TimeUpdateStrategy};
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 
 /// The app's own system: runs after the plugin has written the new state.

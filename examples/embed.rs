@@ -8,7 +8,7 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec3;
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 
 /// The user's own resource: the smallest surface gap seen so far.

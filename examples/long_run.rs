@@ -13,7 +13,7 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec3;
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 
 /// The two ends of a UAV's route.

@@ -16,7 +16,7 @@
 //! inside its completion-time horizon. The plan search picks a tangent
 //! clear of both. The grid scenes have none.
 
-use pn_avoid::sim::scenarios::SplitMix64;
+use pn_avoid::scene::generators::SplitMix64;
 
 fn scene_text(seed: u64) -> String {
     let mut r = SplitMix64::new(seed);

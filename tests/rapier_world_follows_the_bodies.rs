@@ -5,7 +5,7 @@
 //! (or a despawned body) must be gone from it.
 
 use bevy_ecs::prelude::*;
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 
 #[test]

@@ -7,7 +7,7 @@ use std::collections::HashMap;
 
 use bevy_ecs::prelude::*;
 use glam::DVec3;
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 use pn_avoid::verify::Verdict;
 

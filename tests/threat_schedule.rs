@@ -11,7 +11,7 @@
 use bevy_ecs::prelude::*;
 use pn_avoid::run;
 use pn_avoid::scene;
-use pn_avoid::sim::scenarios::CrossingFlows;
+use pn_avoid::scene::generators::CrossingFlows;
 use pn_avoid::sim::*;
 
 fn summary(path: &str, schedule: bool) -> (String, usize) {

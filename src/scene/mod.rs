@@ -25,6 +25,7 @@ use crate::verify::VerifyConfig;
 
 mod check;
 pub mod events;
+pub mod generators;
 pub mod overrides;
 pub mod sweep_section;
 mod validate;
@@ -247,7 +248,7 @@ pub struct ObstacleSpec {
 /// Most waypoints per obstacle.
 pub const MAX_WAYPOINTS: usize = 10_000;
 
-/// A generator of many bodies (see [`crate::sim::scenarios`]). Generated
+/// A generator of many bodies (see [`crate::scene::generators`]). Generated
 /// UAVs take the guidance defaults' gain and maximum overload, a radius of
 /// `uav_radius_m` (default 5 m) and speed limits of 0.5–1.5 × their speed;
 /// generated bodies are named `gen{k}-uav{i}` and `gen{k}-obs{i}`.
@@ -256,7 +257,7 @@ pub const MAX_WAYPOINTS: usize = 10_000;
 #[serde(deny_unknown_fields)]
 pub enum GeneratorSpec {
     /// Two perpendicular flows crossing a square with wandering obstacles
-    /// ([`CrossingFlows`](crate::sim::scenarios::CrossingFlows)).
+    /// ([`CrossingFlows`](crate::scene::generators::CrossingFlows)).
     CrossingFlows {
         /// UAVs.
         uavs: usize,

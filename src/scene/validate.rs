@@ -6,11 +6,11 @@
 use super::{
     AntipodalSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_STEPS, Scene, SceneError, SceneFile,
 };
-use crate::sim::SimConfig;
-use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
-use crate::sim::scenarios::{
+use crate::scene::generators::{
     Antipodal, CrossingFlows, Fleet, Grid, Layout, ObstacleBox, Occupancy,
 };
+use crate::sim::SimConfig;
+use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
 use crate::verify::VerifyConfig;
 
 use super::check::{Check, UavDefaults};

@@ -133,7 +133,6 @@ pub mod limits;
 mod physics;
 #[cfg(feature = "app")]
 mod plugin;
-pub mod scenarios;
 pub mod sense;
 #[allow(unsafe_code)]
 mod simd;

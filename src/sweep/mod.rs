@@ -19,8 +19,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::run;
 use crate::scene::Scene;
+use crate::scene::generators::SplitMix64;
 pub use crate::scene::sweep_section::{SpecError, Sweep, SweepGain, SweepSpec};
-use crate::sim::scenarios::SplitMix64;
 use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
 
 /// Most runs in one sweep.

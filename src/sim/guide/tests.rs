@@ -1,8 +1,8 @@
 //! Unit tests of the guide system and the sensing it reads.
 
 use super::*;
+use crate::scene::generators::CrossingFlows;
 use crate::sim::components::PhysicsHandle;
-use crate::sim::scenarios::CrossingFlows;
 use crate::sim::sense::{sense_neighbors, sense_reach};
 use crate::sim::{SimClock, SimConfig, install};
 use rapier3d_f64::parry::partitioning::BvhNode;

@@ -4,8 +4,8 @@
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 
-use super::components::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
-use super::limits::MIN_UAV_SPEED;
+use crate::sim::limits::MIN_UAV_SPEED;
+use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
 
 /// A small, fast, seeded generator (SplitMix64): the same seed gives the same
 /// scene on every platform.
