@@ -9,6 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use pn_avoid::scene::overrides::Overrides;
 
+#[path = "cli/batch.rs"]
+mod batch;
 #[path = "cli/checks.rs"]
 mod checks;
 #[path = "cli/compare.rs"]
@@ -103,8 +105,40 @@ enum Command {
         #[arg(long)]
         no_plots: bool,
     },
-    /// Combine the output directories of a sweep's shards into the result
-    /// one machine would have written.
+    /// A sweep over whole scenes: every scene file, for every generator
+    /// seed of `--seeds` and every combination of `--vary` values, run to
+    /// its end; writes DIR/batch.json (the key figures over the runs, with
+    /// the collision rate's 95 % interval) and DIR/runs.csv (each run's
+    /// key figures). Exit 1 when any run collided.
+    Batch {
+        /// The scene files (RON, or JSON when they end in `.json`).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
+        /// Run each scene for every generator seed FIRST..LAST (inclusive;
+        /// as `run --seed`: the k-th generator gets seed + k).
+        #[arg(long, value_name = "FIRST..LAST")]
+        seeds: Option<String>,
+        /// Vary a field: PATH=V1|V2|… (repeatable: every combination runs;
+        /// values as `--set` takes them).
+        #[arg(long, value_name = "PATH=V1|V2|…")]
+        vary: Vec<String>,
+        /// Set a field in every run, PATH=VALUE (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+        /// Run only shard I of K (runs with index ≡ I mod K), or `slurm`
+        /// (as `sweep --shard`); combine with `pn-avoid merge`.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Output directory.
+        #[arg(long, default_value = "batch_out")]
+        out: PathBuf,
+        /// Parallel runs (default: all cores). The result is the same
+        /// whatever the count.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Combine the output directories of a sweep's (or a batch's) shards
+    /// into the result one machine would have written.
     Merge {
         /// The shards' output directories.
         #[arg(required = true)]
@@ -212,12 +246,35 @@ fn main() -> ExitCode {
             threads,
             no_plots,
         } => sweep(scene, runs, seed, shard, out, threads, no_plots),
+        Command::Batch {
+            scenes,
+            seeds,
+            vary,
+            set,
+            shard,
+            out,
+            threads,
+        } => batch::run(batch::Args {
+            scenes,
+            seeds,
+            vary,
+            set,
+            shard,
+            out,
+            threads,
+        }),
         Command::Merge {
             shards,
             out,
             no_plots,
             allow_partial,
-        } => merge(shards, out, no_plots, allow_partial),
+        } => {
+            if shards.iter().any(|d| batch::is_batch(d)) {
+                batch::merge(&shards, &out, allow_partial)
+            } else {
+                merge(shards, out, no_plots, allow_partial)
+            }
+        }
         Command::Run {
             scene,
             overrides,
@@ -801,22 +858,12 @@ fn sweep(
         eprintln!("error: --runs must be in 1..={}", pn_avoid::sweep::MAX_RUNS);
         return ExitCode::from(2);
     }
-    let (i, k) = match shard.as_deref() {
-        None => (0, 1),
-        Some("slurm") => match shard::slurm_shard(|v| std::env::var(v).ok()) {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("error: --shard slurm: {e}");
-                return ExitCode::from(2);
-            }
-        },
-        Some(s) => match shard::parse_shard(s) {
-            Some(s) => s,
-            None => {
-                eprintln!("error: --shard must be I/K with 0 <= I < K, or slurm");
-                return ExitCode::from(2);
-            }
-        },
+    let (i, k) = match shard::shard_of(shard.as_deref()) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
     };
     let threads = match threads {
         Some(n) => match check_threads(n) {

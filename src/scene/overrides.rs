@@ -18,7 +18,7 @@ use serde_json::{Map, Number, Value};
 use super::{SceneError, SceneFile};
 
 /// What to change in a scene file before it is validated.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
 pub struct Overrides {
     /// Every generator's seed: the k-th generator (from 0) gets `seed + k`,
     /// so that two generators of one kind do not draw the same numbers.

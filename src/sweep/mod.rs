@@ -15,6 +15,8 @@
 //! velocity, so the straight line would hit R_p. The guidance then picks its
 //! plane and side; nothing here steers it.
 
+pub mod batch;
+
 use serde::{Deserialize, Serialize};
 
 use crate::run;

@@ -40,3 +40,16 @@ pub fn parse_shard(s: &str) -> Option<(u64, u64)> {
     let (i, k) = (i.trim().parse().ok()?, k.trim().parse().ok()?);
     (k >= 1 && i < k).then_some((i, k))
 }
+
+/// `--shard`: none (the whole run, 0/1), `I/K`, or `slurm`.
+pub fn shard_of(arg: Option<&str>) -> Result<(u64, u64), String> {
+    match arg {
+        None => Ok((0, 1)),
+        Some("slurm") => {
+            slurm_shard(|v| std::env::var(v).ok()).map_err(|e| format!("--shard slurm: {e}"))
+        }
+        Some(s) => {
+            parse_shard(s).ok_or_else(|| "--shard must be I/K with 0 <= I < K, or slurm".into())
+        }
+    }
+}
