@@ -153,41 +153,25 @@ pub const CHECK_ALL_PAIRS: usize = 4_000_000;
 /// nearest. Bodies beyond the sensing range are considered only while the
 /// scene has at most [`CHECK_ALL_PAIRS`] UAV × body pairs.
 pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
-    use crate::guidance::{ObstacleState, OverloadLimit, UavState};
-    use crate::sim::convert::to_na;
-    // scene obstacles move at constant velocity (waypoint paths are not
-    // written in scene files)
-    let velocity = |o: &crate::sim::Obstacle| match o.path {
-        crate::sim::ObstaclePath::Constant(v) => to_na(v),
-        crate::sim::ObstaclePath::Waypoints { .. } => nalgebra::Vector3::zeros(),
-    };
+    use crate::guidance::{ObstacleState, OverloadLimit};
     let mut bodies: Vec<(String, ObstacleState, f64)> = scene
         .obstacles
         .iter()
-        .map(|(n, b)| {
-            let o = ObstacleState::moving(to_na(b.motion.position), velocity(&b.obstacle));
-            (n.clone(), o, b.obstacle.radius)
-        })
+        .map(|(n, b)| (n.clone(), b.as_seen(), b.obstacle.radius))
         .collect();
     for (n, b) in &scene.uavs {
-        bodies.push((
-            n.clone(),
-            ObstacleState::uav(to_na(b.motion.position), to_na(b.flight.velocity())),
-            b.uav.radius,
-        ));
+        bodies.push((n.clone(), b.as_seen(), b.uav.radius));
     }
     // all pairs for small scenes; within the sensing range (as the
-    // simulation senses) when that would be too many
+    // simulation senses) when that would be too many, through the
+    // generators' hash grid
     let all_pairs = scene.uavs.len().saturating_mul(bodies.len()) <= CHECK_ALL_PAIRS;
-    let cell = scene.config.sensing_range;
-    let key = |p: &nalgebra::Vector3<f64>| {
-        let c = p / cell;
-        (c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64)
-    };
-    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<usize>> = Default::default();
+    let range = scene.config.sensing_range;
+    let mut grid = crate::scene::generators::Occupancy::new(range);
     if !all_pairs {
-        for (i, (_, o, _)) in bodies.iter().enumerate() {
-            grid.entry(key(&o.position)).or_default().push(i);
+        let places = scene.obstacles.iter().map(|(_, b)| b.motion.position);
+        for p in places.chain(scene.uavs.iter().map(|(_, b)| b.motion.position)) {
+            grid.insert(p, 0.0);
         }
     }
     let mut rows = Vec::new();
@@ -195,25 +179,9 @@ pub fn check_scene(scene: &Scene) -> Vec<CheckRow> {
         let candidates: Vec<usize> = if all_pairs {
             (0..bodies.len()).collect()
         } else {
-            let (x, y, z) = key(&to_na(b.motion.position));
-            let mut c = Vec::new();
-            for i in x - 1..=x + 1 {
-                for j in y - 1..=y + 1 {
-                    for k in z - 1..=z + 1 {
-                        c.extend(grid.get(&(i, j, k)).into_iter().flatten().copied());
-                    }
-                }
-            }
-            c.sort_unstable();
-            c.retain(|&i| (bodies[i].1.position - to_na(b.motion.position)).norm() <= cell);
-            c
+            grid.within(b.motion.position, range)
         };
-        let uav = UavState::new(
-            to_na(b.motion.position),
-            b.flight.speed,
-            b.flight.heading,
-            b.flight.flight_path,
-        );
+        let uav = b.guidance_state();
         let limit = OverloadLimit::new(b.uav.max_overload).with_gravity(scene.config.gravity);
         let mut best: Option<(bool, f64, CheckRow)> = None;
         for (m, o, r) in candidates.iter().map(|&i| &bodies[i]).filter(|x| &x.0 != n) {

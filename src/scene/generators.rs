@@ -502,6 +502,29 @@ impl Occupancy {
         id
     }
 
+    /// The indices of the placed spheres whose centres are within `range`
+    /// of `p` (any radius), in index order: the neighbour search of
+    /// `report::check_scene`, with cells of the sensing range.
+    pub fn within(&self, p: DVec3, range: f64) -> Vec<usize> {
+        let span = (range / self.cell).ceil().min(1e6) as i64;
+        let (x, y, z) = self.key(p);
+        let around = |c: i64| c.saturating_sub(span)..=c.saturating_add(span);
+        let mut out = Vec::new();
+        for i in around(x) {
+            for j in around(y) {
+                for k in around(z) {
+                    for hit in self.cells.get(&(i, j, k)).into_iter().flatten() {
+                        if (p - hit.0).length() <= range {
+                            out.push(hit.2);
+                        }
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
     /// The lowest-index placed sphere that a sphere of radius `r` at `p`
     /// would overlap (centre distance < sum of radii), as (centre, radius,
     /// index).
