@@ -19,7 +19,9 @@ mod compare;
 mod figures;
 #[path = "cli/shard.rs"]
 mod shard;
-use checks::{canonical, check_threads, create_output, distinct_outputs, fingerprint, sha256};
+use checks::{
+    canonical, check_threads, create_output, distinct_outputs, fingerprint, parallel_runs, sha256,
+};
 
 #[derive(Parser)]
 #[command(
@@ -865,17 +867,12 @@ fn sweep(
             return ExitCode::from(2);
         }
     };
-    let threads = match threads {
-        Some(n) => match check_threads(n) {
-            Ok(()) => n,
-            Err(code) => return code,
-        },
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    // each run on one thread; the runs in parallel (the result is the
+    // same whatever the count: each run is its own world)
+    let threads = match parallel_runs(threads) {
+        Ok(n) => n,
+        Err(code) => return code,
     };
-    // each run on one thread; the runs in parallel
-    bevy_tasks::ComputeTaskPool::get_or_init(|| {
-        bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
-    });
     let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
     let bar = progress_bar(indices.len() as u64, "runs");
     let records = pn_avoid::sweep::run_many(&scene, &spec, seed, &indices, threads, |d| {

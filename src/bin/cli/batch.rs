@@ -7,7 +7,7 @@ use std::process::ExitCode;
 
 use pn_avoid::sweep::batch::{self, Batch, BatchRecord, Vary};
 
-use super::checks::{canonical, check_threads, distinct_outputs, fingerprint};
+use super::checks::{canonical, distinct_outputs, fingerprint, parallel_runs};
 use super::shard;
 
 /// What batch.json says of the batch, beside its aggregate: shards of one
@@ -84,18 +84,12 @@ pub fn run(a: Args) -> ExitCode {
         Ok(s) => s,
         Err(m) => return fail(m),
     };
-    let threads = match a.threads {
-        Some(n) => match check_threads(n) {
-            Ok(()) => n,
-            Err(code) => return code,
-        },
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
     // each run on one thread; the runs in parallel (the result is the
     // same whatever the count: each run is its own world)
-    bevy_tasks::ComputeTaskPool::get_or_init(|| {
-        bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
-    });
+    let threads = match parallel_runs(a.threads) {
+        Ok(n) => n,
+        Err(code) => return code,
+    };
     let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
     let bar = super::progress_bar(indices.len() as u64, "runs");
     let done = std::sync::atomic::AtomicU64::new(0);

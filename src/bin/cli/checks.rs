@@ -102,3 +102,20 @@ pub fn check_threads(n: usize) -> Result<(), ExitCode> {
         Err(ExitCode::from(2))
     }
 }
+
+/// The worker count for runs in parallel (`--threads`, default every
+/// core), with bevy's task pool set to one thread: each run on one
+/// thread, as `sweep` and `batch` run them.
+pub fn parallel_runs(threads: Option<usize>) -> Result<usize, ExitCode> {
+    let n = match threads {
+        Some(n) => {
+            check_threads(n)?;
+            n
+        }
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    bevy_tasks::ComputeTaskPool::get_or_init(|| {
+        bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
+    });
+    Ok(n)
+}

@@ -79,6 +79,13 @@ pub(crate) fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
     }
 }
 
+/// A legend key for a line series: a short line in its style.
+pub(crate) fn line_key<S: Into<ShapeStyle> + Copy>(
+    style: S,
+) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
 /// A file-name stem for an entity name that is safe inside any directory:
 /// ASCII letters, digits, `_` and `-` stay, every other byte becomes `%XX`
 /// (so `../../x` is `%2E%2E%2F%2E%2E%2Fx`: no separator, no `..`, never a

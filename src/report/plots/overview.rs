@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Formats, PlotResult, circle, init_font, range, ticks};
+use super::{Formats, PlotResult, circle, init_font, line_key, range, ticks};
 use crate::run::{ObstacleTrack, Summary};
 
 /// A top-down overview of every track (each a thin line) and obstacle
@@ -94,8 +94,7 @@ where
     for (k, t) in tracks.iter().enumerate() {
         let s = c.draw_series(LineSeries::new(t.iter().map(|p| (p[0], p[1])), line))?;
         if k == 0 {
-            s.label("UAV tracks")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], line));
+            s.label("UAV tracks").legend(line_key(line));
         }
     }
     let grey = RGBColor(90, 90, 90);

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::{Formats, PlotResult, TrackPoint, circle, file_stem, init_font, range, ticks};
+use super::{
+    Formats, PlotResult, TrackPoint, circle, file_stem, init_font, line_key, range, ticks,
+};
 use crate::guidance::Plane;
 
 /// A body a UAV met, for its figures.
@@ -158,15 +160,12 @@ where
             own_colour.stroke_width(2),
         ))?
         .label(own_label)
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], own_colour.stroke_width(2))
-        });
+        .legend(line_key(own_colour.stroke_width(2)));
         for (k, seg) in runs(track, theta(plane)).into_iter().enumerate() {
             let s = c.draw_series(LineSeries::new(seg, theta_colour.stroke_width(2)))?;
             if k == 0 {
-                s.label(theta_label).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], theta_colour.stroke_width(2))
-                });
+                s.label(theta_label)
+                    .legend(line_key(theta_colour.stroke_width(2)));
             }
         }
         c.configure_series_labels()
@@ -212,14 +211,14 @@ where
         blue.stroke_width(2),
     ))?
     .label("overload")
-    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    .legend(line_key(blue.stroke_width(2)));
     let red = RGBColor(214, 39, 40);
     c.draw_series(LineSeries::new(
         [(t0, fig.max_overload_g), (t1, fig.max_overload_g)],
         red.stroke_width(2),
     ))?
     .label(format!("limit, {} g", fig.max_overload_g))
-    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    .legend(line_key(red.stroke_width(2)));
     c.configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
@@ -282,9 +281,7 @@ where
         ))?;
         if k == 0 {
             s.label("R_p of a body met, at the closest approach")
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2))
-                });
+                .legend(line_key(red.stroke_width(2)));
         }
     }
     let mut path_labelled = false;
@@ -292,8 +289,7 @@ where
         let s = c.draw_series(LineSeries::new(m.path.iter().map(clip), red.mix(0.5)))?;
         if !path_labelled {
             path_labelled = true;
-            s.label("its path")
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.mix(0.5)));
+            s.label("its path").legend(line_key(red.mix(0.5)));
         }
     }
     let blue = RGBColor(31, 119, 180);
@@ -302,7 +298,7 @@ where
         blue.stroke_width(2),
     ))?
     .label(fig.name.to_string())
-    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    .legend(line_key(blue.stroke_width(2)));
     c.configure_series_labels()
         .border_style(BLACK)
         .background_style(WHITE.mix(0.9))
