@@ -393,6 +393,21 @@ fn bad_scenes_get_a_message_and_exit_code_2() {
             "reversed",
         ),
         (
+            "escape_grid_too_fine",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, guidance: (escape: Grid(headings: 65, climbs: 2)), generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1)])".to_vec(),
+            "field `escape`: headings must be at most 64",
+        ),
+        (
+            "escape_grid_empty",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, guidance: (escape: Grid(headings: 0, climbs: 0)), generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1)])".to_vec(),
+            "not both 0",
+        ),
+        (
+            "escape_unknown_kind",
+            b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, guidance: (escape: Sometimes), generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1)])".to_vec(),
+            "Sometimes",
+        ),
+        (
             "generated_uav_inside_obstacle",
             b"(name: \"x\", dt_s: 0.1, duration_s: 1.0, obstacles: [(name: \"rock\", position_m: (1000, 0, 0), radius_m: 50)], generators: [Ring(uavs: 10, radius_m: 1000.0, speed_mps: 10.0, seed: 1)])".to_vec(),
             "gen0-uav0: field `position_m`: starts inside obstacle `rock`",

@@ -8,7 +8,8 @@
 //!   plans, with its [`Maneuver`] under way), [`PlanConfig`] (checked by
 //!   [`PlanConfig::validate`]), [`Threat`];
 //! - [`plan_maneuver`]: the tangent, of any threat, a new manoeuvre
-//!   steers to; [`plan_holds`]: whether the manoeuvre under way stands;
+//!   steers to ([`Plan`]); [`escape`]: the reachable velocity whose first
+//!   conflict comes latest, when no tangent is clear; [`plan_holds`]: whether the manoeuvre under way stands;
 //!   [`choose_side`]: the single-threat rule's side;
 //! - [`pair_side`], [`cancelling_pair_fix`], [`reciprocal_side`] and
 //!   [`pair_mirror`]: how two UAVs avoiding each other agree on their
@@ -22,14 +23,16 @@
 //! candidates × 1 024 bodies per decision, whatever the scene.
 
 mod body;
+mod escape;
 mod gain;
 mod pair;
 mod search;
 
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
+pub use escape::{Escape, EscapeGrid, escape};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
 pub use search::{
-    PLAN_HYSTERESIS, choose_side, conflict_time, plan_holds, plan_maneuver, reachable,
+    PLAN_HYSTERESIS, Plan, choose_side, conflict_time, plan_holds, plan_maneuver, reachable,
     target_velocity, turned_rel_velocity,
 };

@@ -118,8 +118,7 @@ pub fn plan_holds<B: Body>(
 /// When no tangent is clear, the one whose first conflict (its time to
 /// closest approach) comes latest: falling back to the single-threat rules
 /// there instead left 2 008 collisions in `scenes/sphere_1000.ron`, against
-/// 1 with this rule. `None` only when no threat has a tangent. Returns the
-/// threat's index in `threats` and the side.
+/// 1 with this rule. `None` only when no threat has a tangent.
 ///
 /// Candidates the UAV can reach in time ([`reachable`]) come first: a clear
 /// reachable one, else the reachable one whose first conflict comes
@@ -135,7 +134,7 @@ pub fn plan_maneuver<B: Body>(
     bodies: &[B],
     all: &[B],
     cfg: &PlanConfig,
-) -> Option<(usize, Side)> {
+) -> Option<Plan> {
     let by_change = |a: &(usize, f64, TangentOption), b: &(usize, f64, TangentOption)| {
         let (x, y) = (a.2.change.abs(), b.2.change.abs());
         if (x - y).abs() <= TIE_TOLERANCE {
@@ -176,8 +175,8 @@ pub fn plan_maneuver<B: Body>(
     let inflate = cfg.inflate();
     let primary_contact = contact_time(&threats[primary]);
     // per class (reachable, not): the first clear, and the latest conflict
-    let mut clear: [Option<(usize, Side)>; 2] = [None, None];
-    let mut latest: [Option<(f64, usize, Side)>; 2] = [None, None];
+    let mut clear: [Option<Plan>; 2] = [None, None];
+    let mut latest: [Option<Plan>; 2] = [None, None];
     for (k, _, o) in first.into_iter().chain(rest) {
         let t = &threats[k];
         let class = usize::from(!reachable(own, t, &o, primary_contact, cfg));
@@ -193,7 +192,7 @@ pub fn plan_maneuver<B: Body>(
         // must come strictly later), so the scan stops there — the choice
         // is the full scan's, at a fraction of its cost where every
         // candidate conflicts (the sphere's centre)
-        let beaten = latest[class].map_or(f64::NEG_INFINITY, |l| l.0);
+        let beaten = latest[class].map_or(f64::NEG_INFINITY, |l| l.first_conflict);
         let mut first_conflict = f64::INFINITY;
         for n in all.iter().filter(|n| n.id() != body.id()) {
             if let Some(t) = conflict_time(own, &v, n, inflate, cfg.horizon) {
@@ -203,17 +202,36 @@ pub fn plan_maneuver<B: Body>(
                 }
             }
         }
+        let plan = Plan {
+            threat: k,
+            side: o.side,
+            first_conflict,
+            reachable: class == 0,
+        };
         if first_conflict == f64::INFINITY {
             if class == 0 {
-                return Some((k, o.side));
+                return Some(plan);
             }
-            clear[1] = Some((k, o.side));
-        } else if latest[class].is_none_or(|l| first_conflict > l.0) {
-            latest[class] = Some((first_conflict, k, o.side));
+            clear[1] = Some(plan);
+        } else if latest[class].is_none_or(|l| first_conflict > l.first_conflict) {
+            latest[class] = Some(plan);
         }
     }
-    let latest = latest.map(|l| l.map(|(_, k, side)| (k, side)));
     latest[0].or(clear[1]).or(latest[1])
+}
+
+/// What [`plan_maneuver`] chose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan {
+    /// The threat's index in `threats`.
+    pub threat: usize,
+    /// The tangent.
+    pub side: Side,
+    /// Its target velocity's first conflict ([`conflict_time`], s);
+    /// infinite when clear of every body.
+    pub first_conflict: f64,
+    /// The UAV can reach it in time ([`reachable`]).
+    pub reachable: bool,
 }
 
 /// The time until the straight relative line of `threat` first touches its
@@ -418,7 +436,7 @@ mod tests {
         let t = threats(&me, &alone);
         let smallest = t[0].check.smallest_change().unwrap().side;
         assert_eq!(
-            plan_maneuver(&me, &t, 0, &alone, &alone, &CFG),
+            plan_maneuver(&me, &t, 0, &alone, &alone, &CFG).map(|p| (p.threat, p.side)),
             Some((0, smallest))
         );
         // a second body where that tangent leads
@@ -427,7 +445,14 @@ mod tests {
         let both = [obstacle, blocker];
         let t = threats(&me, &both);
         assert_eq!(t.len(), 1, "the blocker is not a threat yet");
-        let (k, side) = plan_maneuver(&me, &t, 0, &both, &both, &CFG).unwrap();
+        let Plan {
+            threat: k,
+            side,
+            first_conflict,
+            reachable,
+        } = plan_maneuver(&me, &t, 0, &both, &both, &CFG).unwrap();
+        assert_eq!(first_conflict, f64::INFINITY);
+        assert!(reachable);
         assert_eq!(k, 0);
         assert_ne!(side, smallest);
         let v = target_velocity(&t[0].geom, &t[0].check, side, &obstacle).unwrap();
@@ -455,7 +480,10 @@ mod tests {
         let n = bodies.len() - 1;
         assert!(n >= 2, "{n} options");
         let t = threats(&me, &bodies);
-        let (_, side) = plan_maneuver(&me, &t, 0, &bodies, &bodies, &CFG).unwrap();
+        let plan = plan_maneuver(&me, &t, 0, &bodies, &bodies, &CFG).unwrap();
+        let side = plan.side;
+        // its first conflict: the blocker farthest away, about 7 km at 100 m/s
+        assert!((60.0..80.0).contains(&plan.first_conflict), "{plan:?}");
         let last = t[0].check.options.iter().flatten().nth(n - 1).unwrap().side;
         assert_eq!(side, last, "the blocker farthest away");
     }
@@ -555,7 +583,13 @@ mod tests {
             ));
         }
         let ts = threats(&me, &bodies);
-        let (k, side) = plan_maneuver(&me, &ts, 0, &bodies, &bodies, &CFG).unwrap();
+        let Plan {
+            threat: k,
+            side,
+            reachable: r,
+            ..
+        } = plan_maneuver(&me, &ts, 0, &bodies, &bodies, &CFG).unwrap();
+        assert!(r);
         assert_eq!(ts[k].index, 0);
         let o = ts[k].check.option(side).unwrap();
         assert!(reachable(&me, &ts[k], &o, f64::INFINITY, &CFG), "{side:?}");

@@ -92,6 +92,7 @@ pub(super) fn uav_summary(world: &World, bodies: &Bodies, name: &str, e: Entity)
         peak_overload_time_s: tidy_time(pt),
         max_overload_g: world.get::<Uav>(e).map_or(0.0, |u| u.max_overload),
         saturated_steps,
+        escape_steps: g.escapes,
         reached_goal: has_goal.then_some(g.mode == Mode::Arrived),
         spawned_s: bodies.spawned_at.get(&e).copied(),
         removed_s: None,

@@ -132,6 +132,9 @@ pub struct UavSummary {
     /// Steps in which the demanded overload exceeded the maximum (the
     /// command was saturated).
     pub saturated_steps: u64,
+    /// Steps it flew toward an escape velocity (no tangent was clear;
+    /// `guidance.escape`).
+    pub escape_steps: u32,
     /// Reached its goal (`null` without a goal).
     pub reached_goal: Option<bool>,
     /// When a timed event spawned it, s (`null`: there from the start).
@@ -205,6 +208,8 @@ pub struct KeyFigures {
     pub maneuvers: usize,
     /// Steps at the overload limit, all UAVs.
     pub saturated_steps: u64,
+    /// Steps flown toward an escape velocity, all UAVs.
+    pub escape_steps: u64,
     /// UAVs with a goal, and how many reached it.
     pub goals: usize,
     /// UAVs that reached their goal.
@@ -304,6 +309,8 @@ pub struct ResolvedConfig {
     pub margin: f64,
     /// Planning against every predicted threat.
     pub multi_threat: bool,
+    /// The escape's grid of turns, if on.
+    pub escape: Option<crate::plan::EscapeGrid>,
     /// Time constant of the turn back to the goal, s.
     pub resume_time_constant_s: f64,
     /// Distance at which a goal counts as reached, m.
@@ -328,6 +335,7 @@ impl ResolvedConfig {
             convergence_tolerance_deg: c.convergence_tolerance.to_degrees(),
             margin: c.margin,
             multi_threat: c.multi_threat,
+            escape: c.escape,
             resume_time_constant_s: c.resume_time_constant,
             goal_tolerance_m: c.goal_tolerance,
             sense_every: c.sense_every,
@@ -708,6 +716,10 @@ pub fn run_with(
         uavs: uav_summaries.len(),
         maneuvers: uav_summaries.iter().map(|u| u.maneuvers.len()).sum(),
         saturated_steps: uav_summaries.iter().map(|u| u.saturated_steps).sum(),
+        escape_steps: uav_summaries
+            .iter()
+            .map(|u| u64::from(u.escape_steps))
+            .sum(),
         goals: uav_summaries
             .iter()
             .filter(|u| u.reached_goal.is_some())

@@ -143,6 +143,29 @@ pub struct GuidanceSpec {
     /// ([`crate::sim::SimConfig::multi_threat`]).
     #[serde(default)]
     pub multi_threat: Option<bool>,
+    /// When no tangent of any threat is clear, turn to the reachable
+    /// velocity, of a grid of turns, whose first conflict comes latest
+    /// (default `Off`: fly the tangent whose conflict comes latest;
+    /// [`crate::sim::SimConfig::escape`]).
+    #[serde(default)]
+    pub escape: Option<EscapeSpec>,
+}
+
+/// The escape when no tangent is clear ([`crate::plan::escape`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+pub enum EscapeSpec {
+    /// No escape: fly the tangent whose first conflict comes latest.
+    Off,
+    /// (2·headings + 1)·(2·climbs + 1) candidate turns, spread evenly over
+    /// the turn the UAV can fly before its most imminent threat's contact
+    /// ([`crate::plan::EscapeGrid`]).
+    Grid {
+        /// Heading steps each way, at most 64.
+        headings: u32,
+        /// Flight-path steps each way, at most 16.
+        climbs: u32,
+    },
 }
 
 /// Verifier settings.

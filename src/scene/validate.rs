@@ -4,7 +4,8 @@
 //! refusal a [`SceneError`] naming the file, the entity and the field.
 
 use super::{
-    AntipodalSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_STEPS, Scene, SceneError, SceneFile,
+    AntipodalSpec, EscapeSpec, GainSpec, GeneratorSpec, MAX_BODIES, MAX_STEPS, Scene, SceneError,
+    SceneFile,
 };
 use crate::scene::generators::{
     Antipodal, CrossingFlows, Fleet, Generated, Grid, Layout, ObstacleBox, Occupancy,
@@ -458,6 +459,23 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
     }
     if let Some(v) = g.multi_threat {
         config.multi_threat = v;
+    }
+    match g.escape {
+        None => {}
+        Some(EscapeSpec::Off) => config.escape = None,
+        Some(EscapeSpec::Grid { headings, climbs }) => {
+            if headings > 64 || climbs > 16 || headings + climbs == 0 {
+                return Err(bad(
+                    "guidance",
+                    "escape",
+                    format!(
+                        "headings must be at most 64 and climbs at most 16, not both 0; \
+                         got headings {headings} and climbs {climbs}"
+                    ),
+                ));
+            }
+            config.escape = Some(crate::plan::EscapeGrid { headings, climbs });
+        }
     }
     config
         .validate()

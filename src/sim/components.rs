@@ -272,6 +272,9 @@ pub struct Guidance {
     pub cleared: bool,
     /// Manoeuvres started so far.
     pub maneuvers: u32,
+    /// Steps flown toward an escape velocity so far
+    /// ([`super::SimConfig::escape`]).
+    pub escapes: u32,
     /// The last guidance error (the UAV then holds course for that step).
     pub error: Option<GuidanceError>,
     /// Events of this step, moved into [`super::SimLog`] after guidance.

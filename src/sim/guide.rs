@@ -83,8 +83,8 @@ use crate::guidance::{
     cone::collision_predicted, maneuver_step, plane_decomposition, resume_command,
 };
 use crate::plan::{
-    Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, gain_for, pair_side,
-    plan_holds, plan_maneuver,
+    Escape, Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, escape, gain_for,
+    pair_side, plan_holds, plan_maneuver,
 };
 
 /// Runs the guidance of every UAV, in parallel, on the bodies it senses
@@ -614,6 +614,7 @@ fn guide_core(
         convergence_tolerance: cfg.convergence_tolerance,
     };
     let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
+    let mut escaped: Option<Escape> = None;
     if let Some((ci, geom, check)) = current.as_ref()
         && let Some(want) = cancelling_pair_fix(&own, &neighbors[*ci], check)
     {
@@ -632,11 +633,24 @@ fn guide_core(
             && plan_holds(&own, current.as_ref(), neighbors, &threats, &plan_cfg)
         {
             None
-        } else if let Some((k, side)) = mt
+        } else if let Some(plan) = mt
             .then(|| plan_maneuver(&own, &threats, bi, neighbors, all.get(), &plan_cfg))
             .flatten()
         {
-            (!same_plan(k, side)).then_some((k, side))
+            // no clear tangent: a reachable velocity whose first conflict
+            // comes later, if there is one
+            let within = threats[bi]
+                .check
+                .time_to_contact
+                .unwrap_or(cfg.horizon)
+                .min(cfg.horizon);
+            escaped = cfg
+                .escape
+                .filter(|_| plan.first_conflict.is_finite())
+                .and_then(|grid| escape(&own, all.get(), &plan_cfg, grid, within))
+                .filter(|e| e.first_conflict > plan.first_conflict);
+            (escaped.is_none() && !same_plan(plan.threat, plan.side))
+                .then_some((plan.threat, plan.side))
         } else {
             // the single-threat rules: the most imminent threat, when no
             // manoeuvre is under way, or when it comes before the current
@@ -659,6 +673,23 @@ fn guide_core(
             let t = &threats[k];
             (t.index, t.geom, t.check, side)
         });
+    }
+    if let Some(e) = escaped {
+        end_maneuver(g, EndReason::Replaced);
+        g.escapes += 1;
+        // toward a point far along the escape velocity: the turn back's
+        // law, within the overload, as fast as a step allows
+        let aim = state.position + e.velocity.normalize() * 1.0e9;
+        // (at the limit by design, not a law's demand beyond it: escape
+        // steps are counted apart from saturated ones)
+        match resume_command(&state, &aim, &limit, cfg.dt) {
+            Ok(c) => {
+                g.rates = c.rates;
+                g.overload = c.overload;
+            }
+            Err(e) => g.error = Some(e),
+        }
+        return;
     }
     if let Some((index, geom, check, side)) = decision {
         let other = neighbors[index].entity;

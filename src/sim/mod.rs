@@ -235,6 +235,13 @@ pub struct SimConfig {
     /// clear of every sensed body. Off: the paper's law, one threat at a
     /// time, the most imminent driving.
     pub multi_threat: bool,
+    /// With [`Self::multi_threat`]: when no tangent of any threat is clear,
+    /// turn to the velocity, of this grid of turns reachable within the
+    /// overload before the most imminent threat's contact, whose first
+    /// conflict comes latest, if it comes later than the best tangent's
+    /// ([`crate::plan::escape`]); re-chosen every step. `None`: fly the
+    /// best tangent.
+    pub escape: Option<crate::plan::EscapeGrid>,
 }
 
 /// The neighbour search of [`SimConfig::sensing`].
@@ -263,6 +270,7 @@ impl Default for SimConfig {
             sensing: Sensing::Bvh,
             schedule_threats: true,
             multi_threat: true,
+            escape: None,
         }
     }
 }

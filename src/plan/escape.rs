@@ -1,0 +1,268 @@
+//! The fallback when no tangent is clear: a velocity the UAV can reach
+//! within its overload, chosen to put its first conflict as late as
+//! possible. Where hundreds of UAVs meet (the sphere's centre, a ring)
+//! every tangent of every threat can be blocked by some other body; the
+//! tangents are then only a few points of the velocities the UAV could
+//! fly, and the latest-conflict tangent can be much worse than a velocity
+//! between them, a climb, or holding course.
+//!
+//! Candidates are the current velocity's direction turned in heading and
+//! flight-path angle by up to the angle the UAV can turn before the
+//! earliest threat's contact at its maximum normal acceleration
+//! (a_max · τ / v), on an even grid, at the current speed. Each is judged
+//! as the tangents are ([`super::conflict_time`]: constant-velocity
+//! bodies, the summed radii inflated by the margin, within the horizon),
+//! so the two rankings compare: the first conflict's time to closest
+//! approach, later is better, none is best; ties go to the smaller turn.
+//! (The turn's own path is not judged, as for the tangents.)
+//!
+//! Work per decision: [`EscapeGrid::candidates`] × the tracked bodies,
+//! with the scan of a candidate stopped as soon as it cannot beat the best
+//! so far.
+
+use nalgebra::Vector3;
+
+use super::body::{Body, Own, PlanConfig};
+use super::search::conflict_time;
+use crate::guidance::geometry::velocity_from_angles;
+
+/// The grid of candidate turns: `headings` steps each way in heading and
+/// `climbs` each way in flight-path angle (so (2·headings + 1) ·
+/// (2·climbs + 1) candidates, the current direction among them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct EscapeGrid {
+    /// Heading steps each way.
+    pub headings: u32,
+    /// Flight-path steps each way.
+    pub climbs: u32,
+}
+
+impl Default for EscapeGrid {
+    /// 6 heading and 2 flight-path steps each way: 65 candidates.
+    fn default() -> Self {
+        Self {
+            headings: 6,
+            climbs: 2,
+        }
+    }
+}
+
+impl EscapeGrid {
+    /// The number of candidates.
+    pub fn candidates(&self) -> usize {
+        (2 * self.headings as usize + 1) * (2 * self.climbs as usize + 1)
+    }
+}
+
+/// A velocity chosen by [`escape`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Escape {
+    /// The velocity to turn to, m/s (the current speed).
+    pub velocity: Vector3<f64>,
+    /// Its first conflict's time to closest approach ([`conflict_time`]), s;
+    /// infinite when it is clear of every body.
+    pub first_conflict: f64,
+    /// The angle it turns the current velocity by, rad.
+    pub turn: f64,
+}
+
+/// The reachable velocity whose first conflict with `all` comes latest
+/// (see the module documentation); `within` (s) is the time the turn may
+/// take, at most π of heading and π/2 of flight-path angle. `None` only
+/// when the UAV's state gives no direction (zero speed).
+pub fn escape<B: Body>(
+    own: &Own,
+    all: &[B],
+    cfg: &PlanConfig,
+    grid: EscapeGrid,
+    within: f64,
+) -> Option<Escape> {
+    let s = own.state.speed;
+    if !(s > 0.0 && s.is_finite()) {
+        return None;
+    }
+    let reach = (own.limit.max_normal_accel() * within.max(0.0) / s).min(std::f64::consts::PI);
+    let (psi0, phi0) = (own.state.heading, own.state.flight_path);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let inflate = cfg.inflate();
+    let mut best: Option<Escape> = None;
+    // candidates in order of growing turn: a tie keeps the smaller
+    let mut order: Vec<(i64, i64)> = Vec::with_capacity(grid.candidates());
+    let (h, c) = (i64::from(grid.headings), i64::from(grid.climbs));
+    for i in -h..=h {
+        for j in -c..=c {
+            order.push((i, j));
+        }
+    }
+    let step_h = if h > 0 { reach / h as f64 } else { 0.0 };
+    let step_c = if c > 0 {
+        reach.min(half_pi) / c as f64
+    } else {
+        0.0
+    };
+    let turn_of = |(i, j): (i64, i64)| {
+        let v = velocity_from_angles(
+            s,
+            psi0 + i as f64 * step_h,
+            (phi0 + j as f64 * step_c).clamp(-half_pi, half_pi),
+        );
+        (v, own.state.velocity().angle(&v))
+    };
+    let mut cands: Vec<(Vector3<f64>, f64)> = order.into_iter().map(turn_of).collect();
+    cands.sort_by(|a, b| a.1.total_cmp(&b.1));
+    for (v, turn) in cands {
+        let beaten = best.map_or(f64::NEG_INFINITY, |b| b.first_conflict);
+        let mut first = f64::INFINITY;
+        for n in all {
+            if let Some(t) = conflict_time(own, &v, n, inflate, cfg.horizon) {
+                first = first.min(t);
+                if first <= beaten {
+                    break;
+                }
+            }
+        }
+        if best.is_none_or(|b| first > b.first_conflict) {
+            best = Some(Escape {
+                velocity: v,
+                first_conflict: first,
+                turn,
+            });
+            if first == f64::INFINITY {
+                break;
+            }
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::plan::PlainBody;
+
+    const CFG: PlanConfig = PlanConfig {
+        margin: 0.0,
+        horizon: 60.0,
+        convergence_tolerance: 0.001,
+    };
+
+    fn body(id: u64, p: Vector3<f64>, v: Vector3<f64>) -> PlainBody {
+        PlainBody {
+            id,
+            position: p,
+            velocity: v,
+            radius: 50.0,
+            is_uav: false,
+            intent: None,
+        }
+    }
+
+    fn me() -> Own {
+        Own::for_test(1, Vector3::zeros(), Vector3::new(100.0, 0.0, 0.0))
+    }
+
+    /// Nothing ahead: hold course (the smallest turn, none).
+    #[test]
+    fn with_nothing_in_the_way_the_course_holds() {
+        let far = [body(2, Vector3::new(0.0, 5000.0, 0.0), Vector3::zeros())];
+        let e = escape(&me(), &far, &CFG, EscapeGrid::default(), 5.0).unwrap();
+        assert_eq!(e.first_conflict, f64::INFINITY);
+        assert_eq!(e.turn, 0.0);
+        assert!((e.velocity - Vector3::new(100.0, 0.0, 0.0)).norm() < 1e-9);
+    }
+
+    /// A wall of bodies ahead with one gap: the escape flies through the
+    /// gap, clear, and every candidate of the grid that turns less
+    /// conflicts.
+    #[test]
+    fn the_escape_finds_the_clear_direction_and_is_the_smallest_turn() {
+        // still bodies across the way at 2 km, every 100 m (touching at
+        // R_p = 55 m), but none at y = 500, 600, 700 m
+        let wall: Vec<PlainBody> = (-20i32..=20)
+            .filter(|k| !(5..=7).contains(k))
+            .map(|k| {
+                body(
+                    (100 + k) as u64,
+                    Vector3::new(2000.0, 100.0 * f64::from(k), 0.0),
+                    Vector3::zeros(),
+                )
+            })
+            .collect();
+        let grid = EscapeGrid {
+            headings: 20,
+            climbs: 0,
+        };
+        let blocked = |v: &Vector3<f64>| {
+            wall.iter()
+                .any(|n| conflict_time(&me(), v, n, 1.0, CFG.horizon).is_some())
+        };
+        assert!(blocked(&me().state.velocity()));
+        let e = escape(&me(), &wall, &CFG, grid, 6.0).unwrap();
+        assert_eq!(e.first_conflict, f64::INFINITY, "{e:?}");
+        assert!(!blocked(&e.velocity));
+        // through the gap (seen between 455 and 745 m at 2 km)
+        let heading = e.velocity.y.atan2(e.velocity.x);
+        assert!((0.2275..0.3567).contains(&heading), "{heading}");
+        let reach = me().limit.max_normal_accel() * 6.0 / 100.0;
+        for k in -20..=20 {
+            let v = velocity_from_angles(100.0, f64::from(k) * reach / 20.0, 0.0);
+            if v.angle(&me().state.velocity()) < e.turn - 1e-12 {
+                assert!(blocked(&v), "{k}: clear with a smaller turn");
+            }
+        }
+    }
+
+    /// Every direction blocked: the first conflict comes latest, and no
+    /// candidate of the grid does better (checked by brute force).
+    #[test]
+    fn with_everything_blocked_the_first_conflict_is_the_latest() {
+        // a ring of still bodies around the UAV, nearer ahead
+        // (2° apart: the gaps, even 2 km away behind, are narrower than
+        // the summed radii)
+        let ring: Vec<PlainBody> = (0..180)
+            .map(|k| {
+                let a = f64::from(k) * 2f64.to_radians();
+                let d = 800.0 + 600.0 * (1.0 - a.cos());
+                body(
+                    100 + k as u64,
+                    Vector3::new(a.cos(), a.sin(), 0.0) * d,
+                    Vector3::zeros(),
+                )
+            })
+            .collect();
+        let grid = EscapeGrid {
+            headings: 8,
+            climbs: 0,
+        };
+        let e = escape(&me(), &ring, &CFG, grid, 10.0).unwrap();
+        assert!(e.first_conflict.is_finite());
+        let reach = me().limit.max_normal_accel() * 10.0 / 100.0;
+        for i in -8..=8 {
+            let v = velocity_from_angles(100.0, f64::from(i) * reach / 8.0, 0.0);
+            let first = ring
+                .iter()
+                .filter_map(|n| conflict_time(&me(), &v, n, 1.0, 60.0))
+                .fold(f64::INFINITY, f64::min);
+            assert!(first <= e.first_conflict + 1e-12, "{i}: {first} > {e:?}");
+        }
+        // the current course meets the nearest body: the escape turns
+        assert!(e.turn > 0.0);
+    }
+
+    /// The turn is bounded by the overload over the time given.
+    #[test]
+    fn candidates_stay_within_the_reachable_turn() {
+        let ahead = [body(2, Vector3::new(1000.0, 0.0, 0.0), Vector3::zeros())];
+        for within in [0.5, 2.0, 8.0] {
+            let e = escape(&me(), &ahead, &CFG, EscapeGrid::default(), within).unwrap();
+            let reach = (me().limit.max_normal_accel() * within / 100.0).min(std::f64::consts::PI);
+            assert!(
+                e.turn <= reach * std::f64::consts::SQRT_2 + 1e-9,
+                "{within}: {e:?}"
+            );
+        }
+        let none = escape(&me(), &ahead, &CFG, EscapeGrid::default(), 0.0).unwrap();
+        assert_eq!(none.turn, 0.0);
+        assert!(none.first_conflict.is_finite());
+    }
+}
