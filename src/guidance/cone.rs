@@ -117,7 +117,11 @@ pub struct ConeCheck {
     /// Time until the straight-line relative motion first touches R_p, s
     /// (`None` when it never does).
     pub time_to_contact: Option<f64>,
-    /// The closest approach lies within the look-ahead horizon.
+    /// The straight-line relative motion touches R_p within the look-ahead
+    /// horizon (`time_to_contact <= horizon`; already inside counts).
+    /// Why contact and not the closest approach: a slow overtake or a
+    /// convergent lane closes at 1 m/s, its closest approach lies minutes
+    /// ahead, and a horizon on it hid the pair until it was inside R_p.
     pub within_horizon: bool,
     /// The verdict the guidance acts on: `in_cone_3d && within_horizon`.
     pub collision_predicted: bool,
@@ -248,7 +252,7 @@ pub fn vertical_tangent_in(geom: &PlaneDecomposition, heading: f64, side: Side) 
 
 /// Collision check of paper §2.2 for a still or moving obstacle (relative
 /// velocity), with a look-ahead `horizon` (s, > 0, may be `f64::INFINITY`) on
-/// the time to closest approach.
+/// the time to contact with R_p.
 ///
 /// Reports both the paper's planar tests (eqs 1–2, applied to ψ_rel and φ_rel)
 /// and the exact 3-D test `angle(v_rel, LOS) < asin(R_p/ρ)` (NOTES.md); the
@@ -305,7 +309,7 @@ pub fn collision_cone_check(
     } else {
         None
     };
-    let within_horizon = time_to_closest_approach.is_some_and(|t| t <= horizon);
+    let within_horizon = time_to_contact.is_some_and(|t| t <= horizon);
 
     let mut options = [None; 4];
     if !zero_rel {
@@ -350,13 +354,13 @@ pub fn collision_cone_check(
 }
 
 /// The verdict of [`collision_cone_check`] (`collision_predicted`: closing,
-/// `angle(v_rel, LOS) < asin(R_p/ρ)` and the closest approach within
+/// `angle(v_rel, LOS) < asin(R_p/ρ)` and contact with R_p within
 /// `horizon`) from the LOS vector (obstacle − UAV, m) and the relative
 /// velocity (UAV − obstacle, m/s) alone, without trigonometry: closing is
 /// `LOS·v > 0`, the cone test is `|LOS × v|² / |v|² < R_p²` (the
 /// straight-line miss distance is ρ sin(angle)), the horizon test is
-/// `LOS·v / |v|² <= horizon`. A cheap filter for many candidates; the unit
-/// tests show it agrees with the full check.
+/// [`contact_within`]. A cheap filter for many candidates; the unit tests
+/// show it agrees with the full check.
 pub fn collision_predicted(
     los: &nalgebra::Vector3<f64>,
     rel_velocity: &nalgebra::Vector3<f64>,
@@ -366,10 +370,23 @@ pub fn collision_predicted(
     let b = los.dot(rel_velocity);
     let v2 = rel_velocity.norm_squared();
     let min = super::geometry::MIN_RELATIVE_SPEED;
-    if b <= 0.0 || v2 < min * min || b > horizon * v2 {
+    if b <= 0.0 || v2 < min * min {
         return false;
     }
-    los.cross(rel_velocity).norm_squared() < expanded_radius * expanded_radius * v2
+    let r2 = expanded_radius * expanded_radius;
+    los.cross(rel_velocity).norm_squared() < r2 * v2
+        && contact_within(los.norm_squared(), b, v2, r2, horizon)
+}
+
+/// For a closing pair (`b = LOS·v > 0`) whose straight-line miss is inside
+/// R_p (`r2 = R_p²`): the first contact with R_p comes within `horizon`.
+/// Either the closest approach does (`b <= H |v|²`, contact comes before
+/// it), or the closest approach lies beyond and the position at `H` is
+/// already inside: `|LOS − v H|² = ρ² − 2bH + H²|v|² < R_p²`. Inside R_p
+/// now, contact is past: one of the two then holds.
+#[inline]
+pub fn contact_within(rho2: f64, b: f64, v2: f64, r2: f64, horizon: f64) -> bool {
+    b <= horizon * v2 || rho2 - 2.0 * b * horizon + horizon * horizon * v2 < r2
 }
 
 /// True when [`collision_predicted`] is certainly false for the whole next
@@ -389,9 +406,15 @@ pub fn collision_predicted(
 ///
 /// * the straight-line miss stays at R_p or more: `|LOS × v| − E ≥ R_p (s + A τ)`;
 /// * the bodies keep separating: `b + E ≤ 0`;
-/// * the closest approach stays beyond the horizon: `b − τ s² − E > T_h (s + A τ)²`;
-/// * they are too far apart to close within the horizon: `D² ≥ R_p² + T_h² (s + A τ)²`
-///   (a threat has ρ² = miss² + (s t_ca)² < R_p² + s² T_h²).
+/// * contact stays beyond the horizon: the closest approach does,
+///   `b − τ s² − E > T_h (s + A τ)²`, and the straight-line position at
+///   T_h stays outside R_p: `√(ρ² − 2b(τ + T_h) + s²(τ + T_h)²) − A τ (τ/2 + T_h) ≥ R_p`
+///   (the root is the distance at t + T_h of the state's straight line,
+///   decreasing in t while t + T_h is before its closest approach, which
+///   the first half makes so; the rest bounds the drift of position and
+///   velocity, `A t²/2 + A t T_h`);
+/// * they are too far apart to touch R_p within the horizon:
+///   `D ≥ R_p + T_h (s + A τ)`.
 ///
 /// Every bound is monotone in τ, so the certificate for τ covers every
 /// shorter time. R_p and the horizon are enlarged by 1e-6 (relative) for
@@ -426,12 +449,13 @@ pub fn predicted_or_window(
     let v2 = rel_velocity.norm_squared();
     let cross2 = los.cross(rel_velocity).norm_squared();
     let min = super::geometry::MIN_RELATIVE_SPEED;
-    let excluded = b <= 0.0 || v2 < min * min || b > horizon * v2;
-    if !excluded && cross2 < expanded_radius * expanded_radius * v2 {
+    let r2 = expanded_radius * expanded_radius;
+    let rho2 = los.norm_squared();
+    if b > 0.0 && v2 >= min * min && cross2 < r2 * v2 && contact_within(rho2, b, v2, r2, horizon) {
         return None;
     }
     Some(ThreatFreeWindow::from_products(
-        los.norm(),
+        rho2.sqrt(),
         v2.sqrt(),
         cross2.sqrt(),
         b,
@@ -508,10 +532,15 @@ impl ThreatFreeWindow {
         let e = a * t * (self.rho + 1.5 * t * s + 0.5 * a * t * t);
         let s_max = s + a * t;
         let b = self.dot;
-        self.cross - e >= rp * s_max
-            || b + e <= 0.0
-            || b - t * s * s - e > h * s_max * s_max
-            || d * d >= rp * rp + h * h * s_max * s_max
+        if self.cross - e >= rp * s_max || b + e <= 0.0 || d >= rp + h * s_max {
+            return true;
+        }
+        if b - t * s * s - e > h * s_max * s_max {
+            let u = t + h;
+            let at_horizon = (self.rho * self.rho - 2.0 * b * u + s * s * u * u).max(0.0);
+            return at_horizon.sqrt() - a * t * (0.5 * t + h) >= rp;
+        }
+        false
     }
 }
 
@@ -560,6 +589,33 @@ mod tests {
         assert!(c.in_cone_3d && !c.within_horizon && !c.collision_predicted);
         assert!(collision_cone_check(&g, 0.0).is_err());
         assert!(collision_cone_check(&g, f64::NAN).is_err());
+    }
+
+    /// The horizon bounds the time to contact, not the closest approach: a
+    /// slow overtake whose closest approach is far ahead is still a threat
+    /// once contact is near.
+    #[test]
+    fn the_horizon_bounds_the_time_to_contact() {
+        // LOS 20 m, closing at 1 m/s, R_p 10: contact at 10 s, closest at 20 s
+        let g = geom(
+            Vector3::new(1.0, 0.0, 0.0),
+            Vector3::new(20.0, 0.0, 0.0),
+            Vector3::zeros(),
+            10.0,
+        );
+        let c = collision_cone_check(&g, f64::INFINITY).unwrap();
+        assert_eq!(c.time_to_contact, Some(10.0));
+        assert_eq!(c.time_to_closest_approach, Some(20.0));
+        for (horizon, predicted) in [(12.0, true), (9.0, false), (25.0, true)] {
+            let c = collision_cone_check(&g, horizon).unwrap();
+            assert_eq!(c.within_horizon, predicted, "horizon {horizon}");
+            assert_eq!(c.collision_predicted, predicted, "horizon {horizon}");
+            assert_eq!(
+                collision_predicted(&g.los, &g.rel_velocity, 10.0, horizon),
+                predicted,
+                "cheap test, horizon {horizon}"
+            );
+        }
     }
 
     #[test]
@@ -690,6 +746,56 @@ mod tests {
         assert!(
             certified > 2_000 && checked > 10_000,
             "{certified} {checked}"
+        );
+    }
+
+    /// Slow, close encounters (overtakes, convergent lanes): the cheap test
+    /// agrees with the full check where only the contact half of the
+    /// horizon test decides, and certificates stay right under bounded
+    /// acceleration there.
+    #[test]
+    fn slow_encounters_agree_and_stay_certified() {
+        let mut rnd = uniform(0x5851_f42d_4c95_7f2d);
+        let (dt, horizon, rp, a) = (0.05, 6.0, 10.0, 37.0);
+        let (mut contact_only, mut certified) = (0, 0);
+        for _ in 0..50_000 {
+            let los = Vector3::new(rnd(), rnd(), rnd() * 0.3) * 30.0;
+            let mut v = Vector3::new(rnd(), rnd(), rnd() * 0.3) * 4.0;
+            if v.norm() < 1e-3 {
+                continue;
+            }
+            let uav = UavState::from_velocity(Vector3::zeros(), v + Vector3::new(30.0, 0.0, 0.0));
+            let Ok(uav) = uav else { continue };
+            let obs = ObstacleState::moving(los, Vector3::new(30.0, 0.0, 0.0));
+            let Ok(g) = plane_decomposition(&uav, &obs, rp) else {
+                continue;
+            };
+            let full = collision_cone_check(&g, horizon).unwrap();
+            let fast = collision_predicted(&g.los, &g.rel_velocity, rp, horizon);
+            assert_eq!(full.collision_predicted, fast, "{g:?}");
+            let t_ca = full.time_to_closest_approach.unwrap_or(0.0);
+            contact_only += usize::from(fast && t_ca > horizon);
+            let steps = 1 + (rnd().abs() * 16.0) as usize;
+            let mut los = g.los;
+            if fast || !collision_impossible_within(&los, &v, rp, horizon, a, steps as f64 * dt) {
+                continue;
+            }
+            certified += 1;
+            for k in 0..steps {
+                let acc = Vector3::new(rnd(), rnd(), rnd()).normalize() * a;
+                let v1 = v + acc * dt;
+                los -= (v + v1) * 0.5 * dt;
+                v = v1;
+                assert!(
+                    !collision_predicted(&los, &v, rp, horizon),
+                    "certified slow pair predicted after {} steps",
+                    k + 1
+                );
+            }
+        }
+        assert!(
+            contact_only > 500 && certified > 1_000,
+            "{contact_only} {certified}"
         );
     }
 

@@ -27,7 +27,7 @@ pub struct EncounterConfig {
     pub dt: f64,
     /// Simulated time, s.
     pub duration: f64,
-    /// Look-ahead horizon on the time to closest approach, s.
+    /// Look-ahead horizon on the time to contact with R_p, s.
     pub horizon: f64,
 }
 

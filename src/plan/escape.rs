@@ -12,8 +12,8 @@
 //! (a_max · τ / v), on an even grid, at the current speed. Each is judged
 //! as the tangents are ([`super::conflict_time`]: constant-velocity
 //! bodies, the summed radii inflated by the margin, within the horizon),
-//! so the two rankings compare: the first conflict's time to closest
-//! approach, later is better, none is best; ties go to the smaller turn.
+//! so the two rankings compare: the first conflict's time to contact,
+//! later is better, none is best; ties go to the smaller turn.
 //! (The turn's own path is not judged, as for the tangents.)
 //!
 //! Work per decision: [`EscapeGrid::candidates`] × the tracked bodies,
@@ -59,7 +59,7 @@ impl EscapeGrid {
 pub struct Escape {
     /// The velocity to turn to, m/s (the current speed).
     pub velocity: Vector3<f64>,
-    /// Its first conflict's time to closest approach ([`conflict_time`]), s;
+    /// Its first conflict's time to contact ([`conflict_time`]), s;
     /// infinite when it is clear of every body.
     pub first_conflict: f64,
     /// The angle it turns the current velocity by, rad.

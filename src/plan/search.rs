@@ -59,9 +59,11 @@ pub fn target_velocity(
         .map(|o| turned_rel_velocity(geom, side, o.target) + threat.velocity())
 }
 
-/// The time to closest approach (s) when flying `velocity` puts `own` on
-/// collision course (cone and horizon) with `body` at `inflate` × the
-/// summed radii, else `None`.
+/// The time to contact (s) with `inflate` × the summed radii when flying
+/// `velocity` puts `own` on collision course (cone and horizon) with
+/// `body`, else `None`. Contact, not the closest approach: a slow
+/// convergence touches long before its closest approach, and the first
+/// conflict is the touch.
 pub fn conflict_time(
     own: &Own,
     velocity: &Vector3<f64>,
@@ -71,8 +73,14 @@ pub fn conflict_time(
 ) -> Option<f64> {
     let los = body.position() - own.state.position;
     let rel = velocity - body.velocity();
-    collision_predicted(&los, &rel, (body.radius() + own.radius) * inflate, horizon)
-        .then(|| los.dot(&rel) / rel.norm_squared())
+    let r = (body.radius() + own.radius) * inflate;
+    collision_predicted(&los, &rel, r, horizon).then(|| {
+        // the smaller root of |LOS − rel t| = r, written without the
+        // cancellation of b − √disc; c < 0 (inside) gives a time <= 0
+        let b = los.dot(&rel);
+        let c = los.norm_squared() - r * r;
+        c / (b + (b * b - rel.norm_squared() * c).max(0.0).sqrt())
+    })
 }
 
 /// The manoeuvre under way (`own.maneuver`, whose threat was evaluated as
@@ -116,7 +124,7 @@ pub fn plan_holds<B: Body>(
 /// threat, or that avoids this UAV or is avoided by it, only the side the
 /// pair agrees on ([`pair_side`]: a pair choosing differently cancels).
 /// When no tangent is clear, the one whose first conflict (its time to
-/// closest approach) comes latest: falling back to the single-threat rules
+/// contact, [`conflict_time`]) comes latest: falling back to the single-threat rules
 /// there instead left 2 008 collisions in `scenes/sphere_1000.ron`, against
 /// 1 with this rule. `None` only when no threat has a tangent.
 ///

@@ -129,7 +129,8 @@ pub struct GuidanceSpec {
     /// Convergence tolerance, degrees (default 0.1).
     #[serde(default)]
     pub convergence_tolerance_deg: Option<f64>,
-    /// Look-ahead horizon, s (default 60; omit for the default).
+    /// Look-ahead horizon on the time to contact with R_p, s (default 60;
+    /// omit for the default).
     #[serde(default)]
     pub horizon_s: Option<f64>,
     /// Sensing range, m (default 5 000).

@@ -8,7 +8,7 @@
 //! Every step, for every UAV, each sensed body (obstacle or other UAV, with
 //! R_p = (its radius + the UAV's)(1 + [`SimConfig::margin`])) goes through the guidance core's cone check
 //! with the look-ahead [`SimConfig::horizon`]. The bodies it predicts a
-//! collision with (exact 3-D test, closest approach within the horizon) are
+//! collision with (exact 3-D test, contact with R_p within the horizon) are
 //! the *threats*; the most imminent is the one with the smallest time to
 //! closest approach (ties: lower entity index).
 //!

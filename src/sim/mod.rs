@@ -187,7 +187,7 @@ pub struct SimConfig {
     /// Sensing range, m (default 5 000): bodies farther than this are not
     /// seen.
     pub sensing_range: f64,
-    /// Look-ahead horizon on the time to closest approach, s (default 60).
+    /// Look-ahead horizon on the time to contact with R_p, s (default 60).
     pub horizon: f64,
     /// |η| below which a manoeuvre counts as converged, rad (default 0.1°).
     pub convergence_tolerance: f64,
