@@ -1,79 +1,166 @@
-//! Dense traffic (issue 18): the 1 000-UAV crossing flows
-//! (`scenes/crossing_flows_1000.ron`, 100 obstacles wandering at 5–20 m/s)
-//! with every generator seed from 1 to 20, run to the end: every UAV at
-//! its goal, none beyond its maximum overload, and 0 verifier collisions —
-//! except seed 9, which keeps one UAV–obstacle collision (−1.65 m),
-//! pinned here so that any change shows: the target is 0 and is not met
-//! yet. Before the horizon bounded the time to contact (it bounded the
-//! closest approach), seeds 6 and 7 collided instead (−0.20 m and
-//! −1.01 m); before the plan search ranked the tangents a UAV can still
-//! reach first, 5 of these 20 seeds collided: 6 UAV–obstacle collisions,
-//! the worst −39.1 m. The scene is the committed file with only its seed
-//! changed: densities, speeds and overloads as they are.
+//! Dense traffic (issue 18), every scene of its list that fits CI's time,
+//! run to the end with the scene files as committed but for their seeds
+//! (densities, speeds and overloads as they are): 0 verifier collisions,
+//! every UAV at its goal, none beyond its maximum overload.
+//!
+//! * `crossing_flows_1000` (100 obstacles wandering at 5–20 m/s) with
+//!   every generator seed from 1 to 20;
+//! * `sphere_1000` with the seed pairs (1, 2), (3, 4), (5, 6), (7, 8),
+//!   (9, 10) (UAV generator, obstacle generator);
+//! * `ring_64`, the same ring with 256 UAVs, `grids_head_on`.
+//!
+//! The speed limits hold by construction (the actuator clamps every
+//! step's speed to the UAV's limits, `sim::physics`); the overload is
+//! asserted.
+//!
+//! History (escape and horizon are `SimConfig::escape` and
+//! `SimConfig::horizon`): with the horizon on the closest approach and no
+//! escape, crossing seeds 6 and 7 collided (−0.20 m, −1.01 m), the sphere
+//! seed pairs 3, 0, 2, 4, 3 times and the 256-UAV ring 84 times; with the
+//! horizon on the contact, crossing seed 9 still collided (−1.65 m) and
+//! the sphere pair (5, 6) 3 times, which the escape clears (seed 9 is
+//! asserted below).
 
+use pn_avoid::run::Summary;
 use pn_avoid::scene;
 
+/// The scene file with `from` replaced by `to` (each must occur once).
+fn edited(path: &str, edits: &[(&str, String)]) -> String {
+    let mut text = std::fs::read_to_string(path).unwrap();
+    for (from, to) in edits {
+        assert_eq!(text.matches(from).count(), 1, "{path}: {from}");
+        text = text.replace(from, to);
+    }
+    text
+}
+
+fn run(label: &str, text: &str) -> Summary {
+    let sc = scene::parse(label, text).unwrap();
+    pn_avoid::run::run(&sc, |_, _| {})
+}
+
+/// What is wrong with a run: its collisions, UAVs beyond their overload
+/// or not home; empty when it is clean.
+fn faults(label: &str, text: &str, summary: &Summary, uavs: usize) -> Vec<String> {
+    let mut out = Vec::new();
+    assert_eq!(summary.uavs.len(), uavs, "{label}");
+    // the scene's maximum overload, g
+    assert!(text.contains("max_overload_g: 3.0"), "{label}");
+    let limit = 3.0;
+    let collided: Vec<String> = summary
+        .encounters
+        .iter()
+        .filter(|e| e.verdict == "collision")
+        .map(|e| {
+            format!(
+                "{} – {} {:.2} m at {:.2} s",
+                e.uav, e.other, e.min_clearance_m, e.time_s
+            )
+        })
+        .collect();
+    assert_eq!(collided.len(), summary.collisions, "{label}");
+    for e in &summary.encounters {
+        assert!(e.min_clearance_m.is_finite() && e.min_distance_m.is_finite());
+        assert_eq!(e.verdict == "collision", e.min_clearance_m < 0.0, "{e:?}");
+    }
+    if !collided.is_empty() {
+        out.push(format!(
+            "{label}: {} collisions: {}",
+            collided.len(),
+            collided.join("; ")
+        ));
+    }
+    for u in &summary.uavs {
+        if u.peak_overload_g > limit * (1.0 + 1e-9) {
+            out.push(format!(
+                "{label}: {} reached {} g",
+                u.name, u.peak_overload_g
+            ));
+        }
+        if u.reached_goal != Some(true) {
+            out.push(format!("{label}: {} did not arrive", u.name));
+        }
+        assert!(
+            u.final_position_m.iter().all(|x| x.is_finite()),
+            "{}",
+            u.name
+        );
+    }
+    out
+}
+
 fn crossing(seed: u64) -> String {
-    std::fs::read_to_string("scenes/crossing_flows_1000.ron")
-        .unwrap()
-        .replace("seed: 1,", &format!("seed: {seed},"))
+    edited(
+        "scenes/crossing_flows_1000.ron",
+        &[("seed: 1,", format!("seed: {seed},"))],
+    )
 }
 
 #[test]
-fn crossing_flows_seeds_1_to_20_collide_only_where_known() {
+fn crossing_flows_seeds_1_to_20_are_collision_free() {
     let mut failures = Vec::new();
     for seed in 1..=20u64 {
         let text = crossing(seed);
-        assert!(text.contains(&format!("seed: {seed},")));
-        let sc = scene::parse(&format!("crossing seed {seed}"), &text).unwrap();
-        let summary = pn_avoid::run::run(&sc, |_, _| {});
-        assert_eq!(summary.uavs.len(), 1000);
-        let collided: Vec<String> = summary
-            .encounters
-            .iter()
-            .filter(|e| e.verdict == "collision")
-            .map(|e| {
-                format!(
-                    "{} – {} {:.2} m at {:.2} s",
-                    e.uav, e.other, e.min_clearance_m, e.time_s
-                )
-            })
-            .collect();
-        assert_eq!(collided.len(), summary.collisions);
-        for e in &summary.encounters {
-            assert!(e.min_clearance_m.is_finite() && e.min_distance_m.is_finite());
-            assert_eq!(e.verdict == "collision", e.min_clearance_m < 0.0, "{e:?}");
-        }
-        let known = usize::from(seed == 9);
-        if collided.len() != known {
-            failures.push(format!(
-                "seed {seed}: {} collisions, {known} known: {}",
-                collided.len(),
-                collided.join("; ")
-            ));
-        }
-        // the scene's maximum overload, g
-        let limit = 3.0;
-        assert!(text.contains("max_overload_g: 3.0"));
-        for u in &summary.uavs {
-            assert!(
-                u.peak_overload_g <= limit * (1.0 + 1e-9),
-                "seed {seed}: {} reached {} g",
-                u.name,
-                u.peak_overload_g
-            );
-            assert_eq!(
-                u.reached_goal,
-                Some(true),
-                "seed {seed}: {} did not arrive",
-                u.name
-            );
-            assert!(
-                u.final_position_m.iter().all(|x| x.is_finite()),
-                "{}",
-                u.name
-            );
-        }
+        let label = format!("crossing seed {seed}");
+        failures.extend(faults(&label, &text, &run(&label, &text), 1000));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn sphere_seed_pairs_are_collision_free() {
+    let mut failures = Vec::new();
+    for k in 0..5u64 {
+        let (uavs, obstacles) = (2 * k + 1, 2 * k + 2);
+        let text = edited(
+            "scenes/sphere_1000.ron",
+            &[
+                ("seed: 1, jitter", format!("seed: {uavs}, jitter")),
+                (
+                    "count: 100, seed: 2,",
+                    format!("count: 100, seed: {obstacles},"),
+                ),
+            ],
+        );
+        let label = format!("sphere seeds ({uavs}, {obstacles})");
+        failures.extend(faults(&label, &text, &run(&label, &text), 1000));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn rings_and_head_on_grids_are_collision_free() {
+    let ring = std::fs::read_to_string("scenes/ring_64.ron").unwrap();
+    let ring_256 = edited("scenes/ring_64.ron", &[("uavs: 64,", "uavs: 256,".into())]);
+    let grids = std::fs::read_to_string("scenes/grids_head_on.ron").unwrap();
+    let mut failures = Vec::new();
+    for (label, text, uavs) in [
+        ("ring_64", &ring, 64),
+        ("ring of 256", &ring_256, 256),
+        ("grids_head_on", &grids, 400),
+    ] {
+        failures.extend(faults(label, text, &run(label, text), uavs));
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The escape is what clears crossing seed 9: without it one UAV flies
+/// its best tangent into an obstacle.
+#[test]
+fn the_escape_clears_the_crossing_seed_the_tangents_do_not() {
+    let text = crossing(9);
+    let with = run("with escape", &text);
+    let off = text.replace(
+        "sensing_range_m: 600.0)",
+        "sensing_range_m: 600.0, escape: Off)",
+    );
+    assert_ne!(off, text, "the edit applies");
+    let without = run("escape off", &off);
+    assert_eq!(with.collisions, 0);
+    assert!(with.key.escape_steps > 0);
+    assert_eq!(without.key.escape_steps, 0);
+    assert!(
+        without.collisions > 0,
+        "seed 9 collides without the escape (the test tests something)"
+    );
 }

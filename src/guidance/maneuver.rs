@@ -311,6 +311,22 @@ pub fn resume_command(
     let mut psi_dot = e_psi / time_constant;
     let mut phi_dot = e_phi / time_constant;
     let cp = uav.flight_path.cos();
+    // Near the goal the lag law alone diverges: the bearing grows at
+    // v_h sin(e)/d_h while e/τ closes it, faster whenever d_h < v_h τ, so a
+    // UAV that arrives off its line turns ever harder, the goal falls into
+    // its turn circle, it flies straight out and comes back: an orbit
+    // (`crossing_flows_10000`: a UAV circled its goal for 60 s). The arc
+    // tangent to the velocity through the goal, heading rate
+    // 2 v_h sin(e)/d_h, hits the goal exactly and keeps that rate along
+    // the way; it needs at most the tightest turn while the goal is
+    // outside the turn circles (checked above). So the heading rate is at
+    // least the arc's; far from the goal the lag law is the larger.
+    if horizontal > 0.0 {
+        let arc = 2.0 * uav.speed * cp * e_psi.sin() / horizontal;
+        if arc.abs() > psi_dot.abs() && arc * e_psi > 0.0 {
+            psi_dot = arc;
+        }
+    }
     let normal = uav.speed * (psi_dot * cp).hypot(phi_dot);
     let max = limit.max_normal_accel();
     let saturated = normal > max;
@@ -398,6 +414,40 @@ mod tests {
         // far enough abeam, it turns
         let c = resume_command(&uav, &Vector3::new(0.0, 5_000.0, 0.0), &limit, 1.0).unwrap();
         assert!(c.rates.heading_rate > 0.0);
+    }
+
+    /// A UAV arriving off its line near the goal (the goal outside its
+    /// turn circles, the first two within v τ = 200 m) flies the arc
+    /// through it and passes within a metre in one pass, at most at its
+    /// overload limit; the lag law alone missed the first by 24 m.
+    #[test]
+    fn resume_hits_a_near_goal_off_the_line() {
+        let limit = OverloadLimit::new(3.0);
+        for (bearing_deg, distance) in [
+            (10.0_f64, 180.0),
+            (5.0, 100.0),
+            (40.0, 500.0),
+            (-60.0, 900.0),
+        ] {
+            let b = bearing_deg.to_radians();
+            let goal = Vector3::new(b.cos(), b.sin(), 0.0) * distance;
+            let mut uav = UavState::new(Vector3::zeros(), 100.0, 0.0, 0.0);
+            let dt = 0.001;
+            let mut closest = f64::INFINITY;
+            // the arc is at most 1.21 d long (e <= 60°): one pass, no orbit
+            let steps = (1.5 * distance / 100.0 / dt) as usize;
+            for _ in 0..steps {
+                let c = resume_command(&uav, &goal, &limit, 2.0).unwrap();
+                assert!(c.overload <= 3.0 + 1e-12);
+                uav.heading += c.rates.heading_rate * dt;
+                uav.position += uav.velocity() * dt;
+                closest = closest.min((goal - uav.position).norm());
+            }
+            assert!(
+                closest < 1.0,
+                "bearing {bearing_deg}°, {distance} m: {closest} m"
+            );
+        }
     }
 
     #[test]

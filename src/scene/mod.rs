@@ -146,8 +146,8 @@ pub struct GuidanceSpec {
     pub multi_threat: Option<bool>,
     /// When no tangent of any threat is clear, turn to the reachable
     /// velocity, of a grid of turns, whose first conflict comes latest
-    /// (default `Off`: fly the tangent whose conflict comes latest;
-    /// [`crate::sim::SimConfig::escape`]).
+    /// (default `Grid(headings: 6, climbs: 2)`; `Off` flies the tangent
+    /// whose conflict comes latest; [`crate::sim::SimConfig::escape`]).
     #[serde(default)]
     pub escape: Option<EscapeSpec>,
 }

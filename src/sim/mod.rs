@@ -239,8 +239,9 @@ pub struct SimConfig {
     /// turn to the velocity, of this grid of turns reachable within the
     /// overload before the most imminent threat's contact, whose first
     /// conflict comes latest, if it comes later than the best tangent's
-    /// ([`crate::plan::escape`]); re-chosen every step. `None`: fly the
-    /// best tangent.
+    /// ([`crate::plan::escape`]); re-chosen every step (default
+    /// `Some(EscapeGrid::default())`: 6 heading and 2 climb steps each way,
+    /// 65 candidates). `None`: fly the best tangent.
     pub escape: Option<crate::plan::EscapeGrid>,
 }
 
@@ -270,7 +271,7 @@ impl Default for SimConfig {
             sensing: Sensing::Bvh,
             schedule_threats: true,
             multi_threat: true,
-            escape: None,
+            escape: Some(crate::plan::EscapeGrid::default()),
         }
     }
 }
