@@ -66,6 +66,22 @@ pub struct Escape {
     pub turn: f64,
 }
 
+/// Whether the escape is due when the best tangent's first conflict comes
+/// after `first_conflict` seconds: only when that is no later than `own`
+/// takes to turn a full circle at its maximum normal acceleration,
+/// 2π v / a_max. A later conflict leaves the tangent plan a whole turn's
+/// time to be replanned before it, and the escape's grid, spread over the
+/// turn reachable before contact (up to π), would be a re-route, not an
+/// avoidance: three UAVs meeting at one point 50 s ahead
+/// (`scenes/intruder.ron`) each find every tangent blocked by the third,
+/// and fly a 3 g turn with the escape, against the paper's 1.45 g
+/// manoeuvre with the tangent. A quarter turn instead of a full one was
+/// tried: 9 collisions over `sphere_1000`'s seed pairs (1, 2) to
+/// (11, 12), against 0 (BENCHMARKS.md).
+pub fn escape_is_due(own: &Own, first_conflict: f64) -> bool {
+    first_conflict <= std::f64::consts::TAU * own.state.speed / own.limit.max_normal_accel()
+}
+
 /// The reachable velocity whose first conflict with `all` comes latest
 /// (see the module documentation); `within` (s) is the time the turn may
 /// take, at most π of heading and π/2 of flight-path angle. `None` only

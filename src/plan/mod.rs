@@ -20,7 +20,9 @@
 //! Work per decision is bounded: at most 4 options per threat, each tested
 //! against every body the UAV tracks, and the plugin keeps at most
 //! `sim::sense::MAX_TRACKED` (1 024) bodies per UAV — at most 4 096
-//! candidates × 1 024 bodies per decision, whatever the scene.
+//! candidates × 1 024 bodies per decision, whatever the scene; the
+//! escape adds at most [`EscapeGrid::candidates`] (65 by default, at most
+//! 129 × 33 = 4 257, the scene's validated bound) × 1 024.
 
 mod body;
 mod escape;
@@ -29,7 +31,7 @@ mod pair;
 mod search;
 
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
-pub use escape::{Escape, EscapeGrid, escape};
+pub use escape::{Escape, EscapeGrid, escape, escape_is_due};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
 pub use search::{

@@ -83,8 +83,8 @@ use crate::guidance::{
     cone::collision_predicted, maneuver_step, plane_decomposition, resume_command,
 };
 use crate::plan::{
-    Escape, Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, escape, gain_for,
-    pair_side, plan_holds, plan_maneuver,
+    Escape, Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, escape,
+    escape_is_due, gain_for, pair_side, plan_holds, plan_maneuver,
 };
 
 /// Runs the guidance of every UAV, in parallel, on the bodies it senses
@@ -637,8 +637,8 @@ fn guide_core(
             .then(|| plan_maneuver(&own, &threats, bi, neighbors, all.get(), &plan_cfg))
             .flatten()
         {
-            // no clear tangent: a reachable velocity whose first conflict
-            // comes later, if there is one
+            // no clear tangent and its conflict is near: a reachable
+            // velocity whose first conflict comes later, if there is one
             let within = threats[bi]
                 .check
                 .time_to_contact
@@ -646,7 +646,7 @@ fn guide_core(
                 .min(cfg.horizon);
             escaped = cfg
                 .escape
-                .filter(|_| plan.first_conflict.is_finite())
+                .filter(|_| escape_is_due(&own, plan.first_conflict))
                 .and_then(|grid| escape(&own, all.get(), &plan_cfg, grid, within))
                 .filter(|e| e.first_conflict > plan.first_conflict);
             (escaped.is_none() && !same_plan(plan.threat, plan.side))
