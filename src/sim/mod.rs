@@ -235,10 +235,11 @@ pub struct SimConfig {
     /// clear of every sensed body. Off: the paper's law, one threat at a
     /// time, the most imminent driving.
     pub multi_threat: bool,
-    /// With [`Self::multi_threat`]: when no tangent of any threat is clear,
-    /// turn to the velocity, of this grid of turns reachable within the
-    /// overload before the most imminent threat's contact, whose first
-    /// conflict comes latest, if it comes later than the best tangent's
+    /// With [`Self::multi_threat`]: when no tangent of any threat is clear
+    /// and the best one's conflict is within a full turn's time
+    /// ([`crate::plan::escape_is_due`]), turn to the velocity, of this
+    /// grid of turns reachable within the overload before the most
+    /// imminent threat's contact, whose first conflict comes latest, if it comes later than the best tangent's
     /// ([`crate::plan::escape`]); re-chosen every step (default
     /// `Some(EscapeGrid::default())`: 6 heading and 2 climb steps each way,
     /// 65 candidates). `None`: fly the best tangent.
