@@ -304,8 +304,7 @@ pub fn collision_cone_check(
     let time_to_contact = if closing {
         let rp = geom.expanded_radius;
         let c = geom.rho * geom.rho - rp * rp;
-        let disc = b * b - v2 * c;
-        (disc >= 0.0).then(|| c / (b + disc.sqrt()))
+        (b * b - v2 * c >= 0.0).then(|| contact_time(c, b, v2))
     } else {
         None
     };
@@ -376,6 +375,15 @@ pub fn collision_predicted(
     let r2 = expanded_radius * expanded_radius;
     los.cross(rel_velocity).norm_squared() < r2 * v2
         && contact_within(los.norm_squared(), b, v2, r2, horizon)
+}
+
+/// The first time the straight-line relative motion touches R_p, s, from
+/// `c = ρ² − R_p²`, `b = LOS·v` and `v2 = |v|²` of a closing pair that
+/// does touch it: the smaller root of `|LOS − v t| = R_p`, written without
+/// the cancellation of `b − √disc` (a time <= 0 when already inside).
+#[inline]
+pub fn contact_time(c: f64, b: f64, v2: f64) -> f64 {
+    c / (b + (b * b - v2 * c).max(0.0).sqrt())
 }
 
 /// For a closing pair (`b = LOS·v > 0`) whose straight-line miss is inside

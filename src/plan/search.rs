@@ -75,11 +75,8 @@ pub fn conflict_time(
     let rel = velocity - body.velocity();
     let r = (body.radius() + own.radius) * inflate;
     collision_predicted(&los, &rel, r, horizon).then(|| {
-        // the smaller root of |LOS − rel t| = r, written without the
-        // cancellation of b − √disc; c < 0 (inside) gives a time <= 0
-        let b = los.dot(&rel);
         let c = los.norm_squared() - r * r;
-        c / (b + (b * b - rel.norm_squared() * c).max(0.0).sqrt())
+        crate::guidance::cone::contact_time(c, los.dot(&rel), rel.norm_squared())
     })
 }
 
