@@ -14,7 +14,8 @@
 //!   step, writeback, and the verifier when on), crossing flows and a
 //!   sphere, 100 to 100 000 UAVs: PN with the verifier off and on, ORCA in
 //!   place of PN, and PN with all-pairs sensing in place of the BVH (up to
-//!   10 000 UAVs).
+//!   10 000 UAVs), and from 10 000 UAVs PN with rapier's collision
+//!   pipeline only before a due BVH query (`PhysicsStep::WhenSensed`).
 //!
 //! One thread by default, `PN_AVOID_THREADS=2` for two. `PN_AVOID_SIZES`
 //! (comma-separated) picks the sizes. Each scene is warmed up for 100 steps
@@ -93,6 +94,9 @@ enum Variant {
     PnVerified,
     Orca,
     AllPairs,
+    /// PN, verifier off, rapier's collision pipeline only before a due
+    /// BVH query (`PhysicsStep::WhenSensed`, as scene runs use it).
+    PnWhenSensed,
 }
 
 impl Variant {
@@ -102,6 +106,7 @@ impl Variant {
             Variant::PnVerified => "pn_verifier_on",
             Variant::Orca => "orca_verifier_off",
             Variant::AllPairs => "pn_all_pairs",
+            Variant::PnWhenSensed => "pn_when_sensed",
         }
     }
 }
@@ -118,6 +123,9 @@ fn scene(kind: Kind, n: usize, variant: Variant, warmup: usize) -> (World, Sched
     let mut cfg = common::bench_config();
     if variant == Variant::AllPairs {
         cfg.sensing = Sensing::AllPairs;
+    }
+    if variant == Variant::PnWhenSensed {
+        cfg.physics_step = PhysicsStep::WhenSensed;
     }
     install(&mut world, &mut schedule, cfg).unwrap();
     world.resource_mut::<Verification>().enabled = variant == Variant::PnVerified;
@@ -142,9 +150,13 @@ fn step(c: &mut Criterion) {
                 Variant::PnVerified,
                 Variant::Orca,
                 Variant::AllPairs,
+                Variant::PnWhenSensed,
             ] {
                 if variant == Variant::AllPairs && n > 10_000 {
                     continue; // quadratic: 100 000² pairs a step is not bearable
+                }
+                if variant == Variant::PnWhenSensed && n < 10_000 {
+                    continue; // rapier's share is small below 10 000 UAVs
                 }
                 g.measurement_time(Duration::from_secs(if n >= 100_000 { 20 } else { 5 }));
                 let (mut world, mut schedule) = scene(kind, n, variant, WARMUP);

@@ -3,11 +3,13 @@
 //! Actuate, Step, Writeback, Record) per step and per UAV-step: the median
 //! over windows of `sense_every` consecutive steps of each window's mean.
 //!
-//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--sense-every K] [--warmup K] [--per-step K]`
+//! `cargo run --release --example step_profile -- [crossing|sphere] N [STEPS] [--verify] [--orca] [--all-pairs] [--no-schedule] [--sense-every K] [--when-sensed] [--warmup K] [--per-step K]`
 //!
 //! The scenes are the benchmarks' (`benches/common.rs`), warmed up for K
 //! steps (default 100). `--per-step K` also prints each set's time in each
-//! of the first K measured steps.
+//! of the first K measured steps. `--when-sensed`: rapier's collision
+//! pipeline only before a due BVH query ([`PhysicsStep::WhenSensed`]; its
+//! cost then shows under Sense).
 
 use std::time::Instant;
 
@@ -49,6 +51,9 @@ fn main() {
         cfg.sensing = Sensing::AllPairs;
     }
     cfg.schedule_threats = !args.iter().any(|a| a == "--no-schedule");
+    if args.iter().any(|a| a == "--when-sensed") {
+        cfg.physics_step = PhysicsStep::WhenSensed;
+    }
     if let Some(k) = args
         .iter()
         .position(|a| a == "--sense-every")

@@ -12,7 +12,10 @@
 //! ORCA/PN ratio in each second of scene time.
 //! Writes every step to a CSV and draws the cost against scene time.
 //!
-//! `cargo run --release --example whole_run -- [crossing|sphere] N [--max-steps K] [--csv FILE] [--png FILE]`
+//! `cargo run --release --example whole_run -- [crossing|sphere] N [--max-steps K] [--when-sensed] [--csv FILE] [--png FILE]`
+//!
+//! `--when-sensed`: both variants run rapier's collision pipeline only
+//! before a due BVH query (`PhysicsStep::WhenSensed`, as scene runs do).
 
 use std::time::Instant;
 
@@ -42,11 +45,15 @@ struct Step {
     avoid_s: f64,
 }
 
-fn run(kind: common::Kind, n: usize, orca: bool, max_steps: usize) -> Vec<Step> {
+fn run(kind: common::Kind, n: usize, orca: bool, max_steps: usize, when: PhysicsStep) -> Vec<Step> {
     let mut world = World::new();
     let mut schedule = Schedule::default();
     schedule.set_executor(SingleThreadedExecutor::new());
-    install(&mut world, &mut schedule, common::bench_config()).unwrap();
+    let cfg = SimConfig {
+        physics_step: when,
+        ..common::bench_config()
+    };
+    install(&mut world, &mut schedule, cfg).unwrap();
     world.resource_mut::<Verification>().enabled = false;
     world.init_resource::<Marks>();
     common::spawn_scene(kind, n, &mut world);
@@ -121,6 +128,11 @@ fn main() {
     let max_steps: usize = opt("--max-steps")
         .and_then(|s| s.parse().ok())
         .unwrap_or(20_000);
+    let when = if args.iter().any(|a| a == "--when-sensed") {
+        PhysicsStep::WhenSensed
+    } else {
+        PhysicsStep::EveryStep
+    };
     bevy_tasks::ComputeTaskPool::get_or_init(|| {
         bevy_tasks::TaskPoolBuilder::new().num_threads(1).build()
     });
@@ -128,7 +140,7 @@ fn main() {
     let per_second = (1.0 / dt).round() as usize;
     let mut runs = Vec::new();
     for (name, orca) in [("PN", false), ("ORCA", true)] {
-        let steps = run(kind, n, orca, max_steps);
+        let steps = run(kind, n, orca, max_steps, when);
         let total = |s: &Step| s.step_s;
         let avoid = |s: &Step| s.avoid_s;
         let window = &steps[100.min(steps.len())..300.min(steps.len())];

@@ -454,7 +454,10 @@ pub type Named = Vec<(String, Entity)>;
 pub struct Scene {
     /// Name.
     pub name: String,
-    /// Simulation settings.
+    /// Simulation settings. Its `physics_step` is
+    /// [`crate::sim::PhysicsStep::WhenSensed`] (a scene's run reads rapier
+    /// through the sensing alone); set `EveryStep` before installing it in
+    /// a world whose own systems query rapier every step.
     pub config: SimConfig,
     /// Verifier settings.
     pub verify: VerifyConfig,

@@ -430,8 +430,13 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
     }
     let g = f.guidance.clone().unwrap_or_default();
     let defaults = SimConfig::default();
+    // A scene's runs (`crate::run`) read rapier through the sensing alone,
+    // so its collision pipeline runs only before a due query (the same run,
+    // `tests/physics_step.rs`); a world whose own systems query rapier
+    // every step sets `EveryStep` back.
     let mut config = SimConfig {
         dt,
+        physics_step: crate::sim::PhysicsStep::WhenSensed,
         ..defaults.clone()
     };
     if let Some(v) = f.gravity_mps2 {

@@ -411,6 +411,23 @@ impl Neighbors {
             .filter(move |n| n.entity != me && (n.position - position).length_squared() <= r2)
     }
 
+    /// A new query is due at `step`: bodies were inserted since the last
+    /// (`generation`, [`super::Physics`]'s insertion count), its window of
+    /// `every` steps ran out (or the clock went back), or the sensing mode
+    /// changed.
+    pub(crate) fn search_due(
+        &self,
+        generation: u64,
+        step: u64,
+        every: u32,
+        all_pairs: bool,
+    ) -> bool {
+        self.generation != generation
+            || step >= self.base + u64::from(every)
+            || step < self.base
+            || self.all_pairs != all_pairs
+    }
+
     /// Number of candidates (bodies that may be within the sensing range).
     pub fn candidates(&self) -> usize {
         self.leaves.len()

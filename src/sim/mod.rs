@@ -95,7 +95,8 @@
 //!    move with their path's velocity. Both write [`Motion`] and move their
 //!    collider.
 //! 5. `Step`: rapier's collision pipeline (broad-phase BVH update for the
-//!    moved colliders, narrow phase).
+//!    moved colliders, narrow phase); with [`PhysicsStep::WhenSensed`] it
+//!    runs instead at the start of the next `Sense` that queries the BVH.
 //! 6. `Writeback`: the new positions and velocities into the sensing table,
 //!    which is what the others sense next step.
 //! 7. `Record`: the independent verifier ([`crate::verify`], resource
@@ -244,6 +245,35 @@ pub struct SimConfig {
     /// `Some(EscapeGrid::default())`: 6 heading and 2 climb steps each way,
     /// 65 candidates). `None`: fly the best tangent.
     pub escape: Option<crate::plan::EscapeGrid>,
+    /// When rapier's collision pipeline (the BVH refit and the narrow
+    /// phase) runs (default [`PhysicsStep::EveryStep`]). The plugin itself
+    /// reads the BVH only when a UAV's sensing query is due; a user who
+    /// does not query rapier every step can skip the rest
+    /// ([`PhysicsStep::WhenSensed`]): the same candidates, the same run.
+    pub physics_step: PhysicsStep,
+}
+
+/// When rapier's collision pipeline runs ([`SimConfig::physics_step`]).
+///
+/// The pipeline refits the broad-phase BVH for the colliders the actuation
+/// moved and updates the narrow phase. Sensing descends the BVH only when a
+/// UAV's query is due (every [`SimConfig::sense_every`] steps, or at once
+/// after a body was created), and nothing else in the plugin reads rapier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PhysicsStep {
+    /// At the end of every step (`Step`) and after bodies are created: the
+    /// rapier world (BVH, contacts, scene queries) is current whenever a
+    /// user's system reads it.
+    #[default]
+    EveryStep,
+    /// Only at the start of a `Sense` whose query is due, for the colliders
+    /// moved since (rapier accumulates them): between those steps rapier's
+    /// BVH and contacts are as of the last query, the bodies' [`Motion`] and
+    /// the sensing table are current. A user's system that queries rapier
+    /// in between calls [`Physics::refresh`] first. The candidates, and so
+    /// the run, are the same as with [`PhysicsStep::EveryStep`]
+    /// (`tests/physics_step.rs`).
+    WhenSensed,
 }
 
 /// The neighbour search of [`SimConfig::sensing`].
@@ -273,6 +303,7 @@ impl Default for SimConfig {
             schedule_threats: true,
             multi_threat: true,
             escape: Some(crate::plan::EscapeGrid::default()),
+            physics_step: PhysicsStep::EveryStep,
         }
     }
 }
@@ -692,7 +723,9 @@ fn add_systems(schedule: &mut Schedule) {
         )
             .chain()
             .in_set(SimSystems::Sync),
-        sense::sense_neighbors.in_set(SimSystems::Sense),
+        (physics::refresh_for_sensing, sense::sense_neighbors)
+            .chain()
+            .in_set(SimSystems::Sense),
         guide::guide_uavs.in_set(SimSystems::Guide),
         (physics::actuate_uavs, physics::actuate_obstacles)
             .chain()

@@ -8,7 +8,8 @@ use glam::DVec3;
 use rapier3d_f64::prelude::*;
 
 use super::components::{
-    Flight, Guidance, Intent, Mode, Motion, Neighbor, Obstacle, ObstaclePath, PhysicsHandle, Uav,
+    Flight, Guidance, Intent, Mode, Motion, Neighbor, Neighbors, Obstacle, ObstaclePath,
+    PhysicsHandle, Uav,
 };
 use super::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_LIMIT, MIN_UAV_SPEED};
 use super::{PendingEvents, SimClock, SimConfig, SimError, SimEvent, SimEventKind};
@@ -51,6 +52,9 @@ pub struct Physics {
     /// Bumped whenever a body's velocity changed by more than
     /// `accel_bound · dt` in a step: it voids every certificate.
     pub(crate) accel_epoch: u64,
+    /// Colliders were created, moved or removed since rapier's collision
+    /// pipeline last ran ([`super::PhysicsStep::WhenSensed`]).
+    stale: bool,
 }
 
 impl Physics {
@@ -68,6 +72,35 @@ impl Physics {
             max_speed: 0.0,
             accel_bound: 0.0,
             accel_epoch: 0,
+            stale: false,
+        }
+    }
+
+    /// Runs rapier's collision pipeline if colliders changed since it last
+    /// ran, so that the BVH, the contacts and scene queries are current.
+    /// Needed only under [`super::PhysicsStep::WhenSensed`], by a system
+    /// that queries [`Self::world`] between sensing steps; a no-op
+    /// otherwise.
+    pub fn refresh(&mut self) {
+        if self.stale {
+            self.world.detect_collisions(&(), &());
+            self.stale = false;
+        }
+    }
+
+    /// True when rapier's collision pipeline has run since the colliders
+    /// last changed (always, after each step, under
+    /// [`super::PhysicsStep::EveryStep`]).
+    pub fn is_current(&self) -> bool {
+        !self.stale
+    }
+
+    /// Colliders changed: run the collision pipeline now, or mark it due
+    /// for the next query.
+    fn changed(&mut self, when: super::PhysicsStep) {
+        self.stale = true;
+        if when == super::PhysicsStep::EveryStep {
+            self.refresh();
         }
     }
 
@@ -129,6 +162,7 @@ impl Physics {
     pub(crate) fn remove(&mut self, entity: Entity) {
         if let Some(h) = self.handles.remove(&entity) {
             self.world.remove_collider(h.collider);
+            self.stale = true;
             self.table[Self::slot(h.collider)] = None;
             self.centres[Self::slot(h.collider)] = DVec3::NAN;
         }
@@ -162,6 +196,7 @@ impl Physics {
         if let Some(c) = self.world.colliders.get_mut(h.collider) {
             // a zero-radius UAV still needs a collider to be sensed
             c.set_shape(SharedShape::ball(radius.max(1e-6)));
+            self.stale = true;
         }
         if let Some(n) = self.table[slot].as_mut() {
             n.radius = radius;
@@ -420,7 +455,7 @@ pub(crate) fn create_bodies(
         }
     }
     if created {
-        physics.world.detect_collisions(&(), &());
+        physics.changed(cfg.physics_step);
     }
 }
 
@@ -588,8 +623,31 @@ fn path_velocity(o: &Obstacle, position: DVec3, dt: f64) -> (DVec3, usize) {
 /// moved colliders, narrow phase). The bodies are standalone colliders that
 /// the actuation moves; rapier's dynamics would have nothing to integrate
 /// or solve (see [`super`]'s "Bodies").
-pub(crate) fn step_physics(mut physics: ResMut<Physics>) {
-    physics.world.detect_collisions(&(), &());
+pub(crate) fn step_physics(mut physics: ResMut<Physics>, cfg: Res<SimConfig>) {
+    physics.changed(cfg.physics_step);
+}
+
+/// Under [`super::PhysicsStep::WhenSensed`]: rapier's collision pipeline,
+/// for the colliders changed since it last ran, when some UAV's BVH query
+/// is due in this step's `Sense` (the same test as
+/// [`super::sense::sense_neighbors`]'s), so that the query reads the BVH
+/// at the bodies' current positions, as it would after every step.
+pub(crate) fn refresh_for_sensing(
+    mut physics: ResMut<Physics>,
+    cfg: Res<SimConfig>,
+    clock: Res<SimClock>,
+    q: Query<(&Neighbors, &Guidance), With<Uav>>,
+) {
+    if physics.is_current() || cfg.sensing == super::Sensing::AllPairs {
+        return;
+    }
+    let every = cfg.sense_every.max(1);
+    let due = q.iter().any(|(n, g)| {
+        g.mode != Mode::Arrived && n.search_due(physics.generation, clock.step, every, false)
+    });
+    if due {
+        physics.refresh();
+    }
 }
 
 /// Each body's new [`Motion`] into the sensing table: what the others sense

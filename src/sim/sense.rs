@@ -51,10 +51,7 @@ pub fn sense_neighbors(
     pending.clear();
     for (seq, (handle, motion, g, cand)) in q.iter_mut().enumerate() {
         // (read first, without marking a change: most steps nothing is due)
-        let due = cand.generation != physics.generation
-            || step >= cand.base + u64::from(every)
-            || step < cand.base
-            || cand.all_pairs != all_pairs;
+        let due = cand.search_due(physics.generation, step, every, all_pairs);
         if !due {
             continue;
         }
