@@ -19,6 +19,8 @@ mod compare;
 mod figures;
 #[path = "cli/shard.rs"]
 mod shard;
+#[path = "cli/view.rs"]
+mod view;
 use checks::{
     canonical, check_threads, create_output, distinct_outputs, fingerprint, parallel_runs, sha256,
 };
@@ -65,6 +67,24 @@ enum Command {
         /// The result is the same whatever the count.
         #[arg(long)]
         threads: Option<usize>,
+        /// Also write DIR/replay.html (a 3-D replay for the browser) and
+        /// DIR/run.acmi (Tacview), as `pn-avoid view DIR` does; writes
+        /// trajectories.csv too (default for more than 100 UAVs: every
+        /// K-th step, K such that it holds at most about 1.2 million rows).
+        #[arg(long)]
+        html: bool,
+    },
+    /// Write DIR/replay.html (a self-contained 3-D replay: open it in a
+    /// browser, no server needed) and DIR/run.acmi (ACMI 2.2 for Tacview)
+    /// from the output directory of `pn-avoid run` (it needs its
+    /// trajectories.csv and summary.json).
+    View {
+        /// The run's output directory.
+        dir: PathBuf,
+        /// At most this many body samples (frames × bodies) in the page;
+        /// the recorded times are thinned to fit.
+        #[arg(long, default_value_t = pn_avoid::report::replay::ReplayOptions::default().max_samples)]
+        max_samples: usize,
     },
     /// Validate a scene and print, for each UAV against its first threat,
     /// the geometry, the collision check and the gain bounds.
@@ -286,6 +306,7 @@ fn main() -> ExitCode {
             no_plots,
             svg,
             threads,
+            html,
         } => {
             if let Some(n) = threads {
                 if let Err(code) = check_threads(n) {
@@ -297,16 +318,16 @@ fn main() -> ExitCode {
             }
             let overrides = overrides.into_overrides();
             let formats = pn_avoid::report::plots::Formats { svg };
-            run(
-                scene,
-                &overrides,
-                out,
-                summary,
-                trajectory_every,
+            let opts = RunOutputs {
+                summary_to: summary,
+                every: trajectory_every,
                 no_plots,
                 formats,
-            )
+                html,
+            };
+            run(scene, &overrides, out, opts)
         }
+        Command::View { dir, max_samples } => view::view(&dir, max_samples),
         Command::Check {
             scene,
             overrides,
@@ -541,16 +562,15 @@ fn check(path: PathBuf, overrides: &Overrides, json: bool) -> ExitCode {
 /// a body the plugin refused; otherwise 1 when the verifier found a
 /// collision, 0 when not. The verdict line is printed before the outputs
 /// are written, so a failed write (exit 2) never hides it.
-fn run(
-    path: PathBuf,
-    overrides: &Overrides,
-    out: PathBuf,
-    summary_to: Option<String>,
-    every: Option<u64>,
-    no_plots: bool,
-    formats: pn_avoid::report::plots::Formats,
-) -> ExitCode {
+fn run(path: PathBuf, overrides: &Overrides, out: PathBuf, opts: RunOutputs) -> ExitCode {
     use std::io::Write;
+    let RunOutputs {
+        summary_to,
+        every,
+        no_plots,
+        formats,
+        html,
+    } = opts;
     let (scene, file) = match pn_avoid::scene::load_with(&path, overrides) {
         Ok(l) => (l.scene, l.file),
         Err(e) => {
@@ -573,7 +593,18 @@ fn run(
         return ExitCode::from(2);
     }
     let listed = scene.uavs.len();
-    let every = every.unwrap_or(if listed <= 100 { 1 } else { 0 });
+    let every = every.unwrap_or(if listed <= 100 {
+        1
+    } else if html {
+        // the replay needs the rows: at most about 1.2 million of them
+        (scene.steps * bodies as u64).div_ceil(1_200_000).max(1)
+    } else {
+        0
+    });
+    if html && every == 0 {
+        eprintln!("error: --html needs trajectories.csv: --trajectory-every must be at least 1");
+        return ExitCode::from(2);
+    }
     let summary_path = summary_to
         .as_deref()
         .filter(|p| *p != "-")
@@ -586,6 +617,9 @@ fn run(
     let mut outputs = vec![summary_file.clone(), encounters_file.clone()];
     if every > 0 {
         outputs.push(trajectory_file.clone());
+    }
+    if html {
+        outputs.extend([out.join("replay.html"), out.join("run.acmi")]);
     }
     outputs.extend(summary_path.clone());
     if let Err(code) = distinct_outputs(&[&path], &outputs) {
@@ -740,6 +774,9 @@ fn run(
         eprintln!("error: plotting: {e} (the run's verdict above stands)");
         return ExitCode::from(2);
     }
+    if html && let Err(code) = view::write_both(&out, view::default_options()) {
+        return code;
+    }
     if summary_to.as_deref() == Some("-") {
         println!("{json}");
     }
@@ -753,6 +790,18 @@ fn run(
     } else {
         ExitCode::SUCCESS
     }
+}
+
+/// What `pn-avoid run` writes besides summary.json and encounters.csv.
+struct RunOutputs {
+    /// Also the summary here (`-`: standard output).
+    summary_to: Option<String>,
+    /// A trajectory row every this many steps (None: the default).
+    every: Option<u64>,
+    no_plots: bool,
+    formats: pn_avoid::report::plots::Formats,
+    /// replay.html and run.acmi.
+    html: bool,
 }
 
 /// What `sweep.json` holds.

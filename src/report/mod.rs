@@ -1,9 +1,11 @@
 //! Reporting a run ([`crate::run`]): the encounters (CSV), the cone check
 //! and gain bounds of a scene's start (`pn-avoid check`, `gains`) and the
-//! plots ([`plots`]).
+//! plots ([`plots`]), the 3-D replay and the Tacview export (`replay`).
 
 #[cfg(feature = "plots")]
 pub mod plots;
+#[cfg(feature = "replay")]
+pub mod replay;
 
 use serde::Serialize;
 
