@@ -95,7 +95,7 @@
     obstacles.forEach((b, k) => (instanceOf[b] = k));
     const maxUavRadius = uavs.reduce((m, b) => Math.max(m, meta.bodies[b].radius), 0);
     const uavSize = (b) => Math.max(meta.bodies[b].radius, size / 350);
-    const uavMesh = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 12, 8),
+    const uavMesh = new THREE.InstancedMesh(new THREE.SphereGeometry(1, 8, 6),
       new THREE.MeshLambertMaterial({ color: 0xffffff }), Math.max(1, uavs.length));
     uavMesh.count = uavs.length;
     uavMesh.frustumCulled = false;
