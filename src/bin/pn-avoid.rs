@@ -19,11 +19,11 @@ mod compare;
 mod figures;
 #[path = "cli/shard.rs"]
 mod shard;
+#[path = "cli/sweeps.rs"]
+mod sweeps;
 #[path = "cli/view.rs"]
 mod view;
-use checks::{
-    canonical, check_threads, create_output, distinct_outputs, fingerprint, parallel_runs, sha256,
-};
+use checks::{check_threads, create_output, distinct_outputs, sha256};
 
 #[derive(Parser)]
 #[command(
@@ -267,7 +267,7 @@ fn main() -> ExitCode {
             out,
             threads,
             no_plots,
-        } => sweep(scene, runs, seed, shard, out, threads, no_plots),
+        } => sweeps::sweep(scene, runs, seed, shard, out, threads, no_plots),
         Command::Batch {
             scenes,
             seeds,
@@ -294,7 +294,7 @@ fn main() -> ExitCode {
             if shards.iter().any(|d| batch::is_batch(d)) {
                 batch::merge(&shards, &out, allow_partial)
             } else {
-                merge(shards, out, no_plots, allow_partial)
+                sweeps::merge(shards, out, no_plots, allow_partial)
             }
         }
         Command::Run {
@@ -802,245 +802,6 @@ struct RunOutputs {
     formats: pn_avoid::report::plots::Formats,
     /// replay.html and run.acmi.
     html: bool,
-}
-
-/// What `sweep.json` holds.
-#[derive(serde::Serialize, serde::Deserialize)]
-struct SweepMeta {
-    scene: String,
-    /// A fingerprint of the scene file's bytes (FNV-1a, 64 bits, hex):
-    /// shards of different scenes with the same name do not merge.
-    scene_fingerprint: String,
-    seed: u64,
-    runs_requested: u64,
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    shard: Option<String>,
-    /// Runs of the sweep missing from this result (a merge of some of its
-    /// shards, with `--allow-partial`); 0 for a complete one.
-    #[serde(default)]
-    runs_missing: u64,
-}
-
-/// Writes sweep.json, runs.csv and the histogram; the exit code.
-fn write_sweep(
-    out: &std::path::Path,
-    meta: &SweepMeta,
-    records: &[pn_avoid::sweep::RunRecord],
-    no_plots: bool,
-) -> ExitCode {
-    let agg = pn_avoid::sweep::aggregate(&meta.scene, meta.seed, records);
-    let mut json = serde_json::to_value(meta).expect("meta serialises");
-    json["aggregate"] = serde_json::to_value(&agg).expect("aggregate serialises");
-    let text = serde_json::to_string_pretty(&json).expect("serialises");
-    if let Err(e) = std::fs::create_dir_all(out)
-        .and_then(|_| std::fs::write(out.join("sweep.json"), &text))
-        .and_then(|_| std::fs::write(out.join("runs.csv"), pn_avoid::sweep::runs_csv(records)))
-    {
-        eprintln!("error: cannot write to {}: {e}", out.display());
-        return ExitCode::from(2);
-    }
-    if !no_plots && let Err(e) = pn_avoid::report::plots::clearance_histogram(out, &agg) {
-        eprintln!("error: plotting: {e}");
-        return ExitCode::from(2);
-    }
-    let c = |c: &pn_avoid::sweep::Counts| {
-        format!(
-            "{:>6} runs {:>6} collisions {:>6} overload violations {:>6} not converged {:>6} no manoeuvre",
-            c.runs, c.collisions, c.overload_violations, c.not_converged, c.no_maneuver
-        )
-    };
-    println!("inside bounds : {}", c(&agg.inside_bounds));
-    println!("outside bounds: {}", c(&agg.outside_bounds));
-    println!(
-        "planes: {} horizontal, {} vertical; {} moving obstacles",
-        agg.horizontal, agg.vertical, agg.moving_obstacle
-    );
-    let q = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
-    println!(
-        "min clearance / R_p: min {} p01 {} median {} max {}",
-        q(agg.min_clearance_fraction.min),
-        q(agg.min_clearance_fraction.p01),
-        q(agg.min_clearance_fraction.p50),
-        q(agg.min_clearance_fraction.max)
-    );
-    println!(
-        "completion time, s: median {} max {}",
-        q(agg.completion_s.p50),
-        q(agg.completion_s.max)
-    );
-    println!(
-        "{} runs, collision rate {:.4}; wrote {}",
-        agg.runs,
-        agg.collision_rate,
-        out.display()
-    );
-    if agg.all.collisions > 0 {
-        ExitCode::from(1)
-    } else {
-        ExitCode::SUCCESS
-    }
-}
-
-fn sweep(
-    path: PathBuf,
-    runs: u64,
-    seed: u64,
-    shard: Option<String>,
-    out: PathBuf,
-    threads: Option<usize>,
-    no_plots: bool,
-) -> ExitCode {
-    let scene = match load_scene(&path) {
-        Ok(s) => s,
-        Err(code) => return code,
-    };
-    let Some(spec) = scene.sweep.clone() else {
-        eprintln!("error: {}: no `sweep` section", path.display());
-        return ExitCode::from(2);
-    };
-    let print = match fingerprint(&path) {
-        Ok(p) => p,
-        Err(c) => return c,
-    };
-    if let Err(c) = distinct_outputs(&[&path], &[out.join("sweep.json"), out.join("runs.csv")]) {
-        return c;
-    }
-    if runs == 0 || runs > pn_avoid::sweep::MAX_RUNS {
-        eprintln!("error: --runs must be in 1..={}", pn_avoid::sweep::MAX_RUNS);
-        return ExitCode::from(2);
-    }
-    let (i, k) = match shard::shard_of(shard.as_deref()) {
-        Ok(s) => s,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    // each run on one thread; the runs in parallel (the result is the
-    // same whatever the count: each run is its own world)
-    let threads = match parallel_runs(threads) {
-        Ok(n) => n,
-        Err(code) => return code,
-    };
-    let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
-    let bar = progress_bar(indices.len() as u64, "runs");
-    let records = pn_avoid::sweep::run_many(&scene, &spec, seed, &indices, threads, |d| {
-        bar.set_position(d)
-    });
-    bar.finish_and_clear();
-    let meta = SweepMeta {
-        scene: scene.name.clone(),
-        scene_fingerprint: print,
-        seed,
-        runs_requested: runs,
-        shard: (k > 1).then(|| format!("{i}/{k}")),
-        runs_missing: 0,
-    };
-    write_sweep(&out, &meta, &records, no_plots)
-}
-
-/// `pn-avoid merge`: the shards must be of one sweep (same scene name and
-/// fingerprint, seed and run count), every row valid and inside the sweep,
-/// and together complete — or, with `--allow-partial`, the result says how
-/// many runs are missing. `--out` may not be one of the shards' folders.
-fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool, allow_partial: bool) -> ExitCode {
-    if let Some(c) = canonical(&out)
-        && let Some(d) = shards.iter().find(|d| canonical(d).as_ref() == Some(&c))
-    {
-        eprintln!(
-            "error: --out {} is the shard {}: refusing to overwrite it",
-            out.display(),
-            d.display()
-        );
-        return ExitCode::from(2);
-    }
-    let mut metas: Vec<SweepMeta> = Vec::new();
-    let mut parts = Vec::new();
-    for dir in &shards {
-        let read = |f: &str| {
-            std::fs::read_to_string(dir.join(f))
-                .map_err(|e| format!("{}: {e}", dir.join(f).display()))
-        };
-        let meta = read("sweep.json").and_then(|t| {
-            serde_json::from_str::<SweepMeta>(&t)
-                .map_err(|e| format!("{}: {e}", dir.join("sweep.json").display()))
-        });
-        let records = read("runs.csv").and_then(|t| {
-            pn_avoid::sweep::parse_runs_csv(&t)
-                .map_err(|e| format!("{}: {e}", dir.join("runs.csv").display()))
-        });
-        match (meta, records) {
-            (Ok(m), Ok(r)) => {
-                if let Some(bad) = r.iter().find(|r| r.index >= m.runs_requested) {
-                    eprintln!(
-                        "error: {}: run {} is beyond the sweep's {} runs",
-                        dir.join("runs.csv").display(),
-                        bad.index,
-                        m.runs_requested
-                    );
-                    return ExitCode::from(2);
-                }
-                metas.push(m);
-                parts.push(r);
-            }
-            (Err(e), _) | (_, Err(e)) => {
-                eprintln!("error: {e}");
-                return ExitCode::from(2);
-            }
-        }
-    }
-    let first = &metas[0];
-    if let Some(m) = metas.iter().find(|m| {
-        m.scene != first.scene
-            || m.scene_fingerprint != first.scene_fingerprint
-            || m.seed != first.seed
-            || m.runs_requested != first.runs_requested
-    }) {
-        eprintln!(
-            "error: shards of different sweeps: {} ({}) seed {} runs {} vs {} ({}) seed {} runs {}",
-            first.scene,
-            first.scene_fingerprint,
-            first.seed,
-            first.runs_requested,
-            m.scene,
-            m.scene_fingerprint,
-            m.seed,
-            m.runs_requested
-        );
-        return ExitCode::from(2);
-    }
-    let records = match pn_avoid::sweep::merge(parts) {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("error: {e}");
-            return ExitCode::from(2);
-        }
-    };
-    let missing = first.runs_requested - records.len() as u64;
-    if missing > 0 {
-        if !allow_partial {
-            eprintln!(
-                "error: the shards hold {} of the sweep's {} runs ({missing} missing); \
-                 merge every shard, or pass --allow-partial for a result marked partial",
-                records.len(),
-                first.runs_requested
-            );
-            return ExitCode::from(2);
-        }
-        eprintln!(
-            "warning: partial result: {missing} of the sweep's {} runs are missing",
-            first.runs_requested
-        );
-    }
-    let meta = SweepMeta {
-        scene: first.scene.clone(),
-        scene_fingerprint: first.scene_fingerprint.clone(),
-        seed: first.seed,
-        runs_requested: first.runs_requested,
-        shard: None,
-        runs_missing: missing,
-    };
-    write_sweep(&out, &meta, &records, no_plots)
 }
 
 /// Loads a scene, or prints why not and gives exit code 2.
