@@ -14,6 +14,10 @@
 //! - [`pair_side`], [`cancelling_pair_fix`], [`reciprocal_side`] and
 //!   [`pair_mirror`]: how two UAVs avoiding each other agree on their
 //!   sides;
+//! - [`bands`] (and [`heading_bands`], [`flight_path_bands`],
+//!   [`speed_bands`]): the conflict-free intervals of heading, flight-path
+//!   angle and speed, exactly from the collision cone (DAIDALUS's
+//!   guidance bands), with the same conflict test as the escape;
 //! - [`gain_for`] with [`GainPolicy`]: the navigation gain a new
 //!   manoeuvre flies, from the encounter's bounds.
 //!
@@ -24,12 +28,14 @@
 //! escape adds at most [`EscapeGrid::candidates`] (65 by default, at most
 //! 129 × 33 = 4 257, the scene's validated bound) × 1 024.
 
+mod bands;
 mod body;
 mod escape;
 mod gain;
 mod pair;
 mod search;
 
+pub use bands::{Band, Bands, bands, flight_path_bands, heading_bands, speed_bands};
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
 pub use escape::{Escape, EscapeGrid, escape, escape_is_due};
 pub use gain::{GainPolicy, gain_for};

@@ -1,0 +1,658 @@
+//! Manoeuvre guidance bands, DAIDALUS's kind, exactly from the collision
+//! cone: for a UAV at a given state, the intervals of heading (at its
+//! flight-path angle and speed), of flight-path angle (at its heading and
+//! speed) and of speed (in its direction) whose straight-line motion is in
+//! conflict within the horizon with some sensed body, the others being
+//! conflict-free.
+//!
+//! A conflict is [`super::conflict_time`]'s (the escape's and the plan
+//! search's test): closing, the straight relative line inside R_p =
+//! `inflate` × the summed radii, contact within the horizon. Its atoms are
+//! sign tests of `b = LOS·w` (w the relative velocity), `b² − c|w|²`
+//! (c = ρ² − R_p²: inside the cone), `T_h|w|² − b` (closest approach
+//! within the horizon) and `R_p² − ρ² + 2 T_h b − T_h²|w|²` (inside R_p at
+//! the horizon). Only the second and the fourth can be an edge outside
+//! R_p: where `b = 0` the cone test fails (`b² − c|w|² = −c|w|² < 0`), and
+//! where the closest approach is at the horizon the position there is the
+//! closest approach, inside R_p whenever the cone test holds, so the
+//! verdict is the same on both sides; inside R_p (c ≤ 0) `b = 0` is an
+//! edge too. Along a heading or flight-path circle,
+//! `v(α) = c₀ + e₁ cos α + e₂ sin α`, each atom is a trigonometric
+//! polynomial of degree 2 in α, so the conflict set's edges are among the
+//! roots of four such polynomials per body: a quartic in `tan(α/2)` each,
+//! solved by the eigenvalues of its companion matrix and polished by
+//! Newton's method. Along the speed line each atom is a quadratic in the
+//! speed. Between two consecutive edges the verdict is constant: one test
+//! at the midpoint labels the interval. No stepping: the bands are exact
+//! to the roots' rounding (tested against dense sampling).
+
+use nalgebra::Vector3;
+
+use super::{Body, Own, PlanConfig, conflict_time};
+
+/// An interval of a band's variable (rad for angles, m/s for speed) and
+/// whether flying any value inside it is conflict-free.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Band {
+    /// Lower end.
+    pub lo: f64,
+    /// Upper end.
+    pub hi: f64,
+    /// No sensed body is in conflict within the horizon.
+    pub free: bool,
+}
+
+/// The three band kinds of one UAV, each covering its whole range in
+/// order: heading on [−π, π), flight-path angle on [−π/2, π/2], speed on
+/// the given range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bands {
+    /// Heading ψ at the current flight-path angle and speed, rad.
+    pub heading: Vec<Band>,
+    /// Flight-path angle φ at the current heading and speed, rad.
+    pub flight_path: Vec<Band>,
+    /// Speed along the current direction, m/s.
+    pub speed: Vec<Band>,
+}
+
+/// Every band kind of `own` against `bodies`, speeds on
+/// `[min_speed, max_speed]`.
+pub fn bands<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    cfg: &PlanConfig,
+    min_speed: f64,
+    max_speed: f64,
+) -> Bands {
+    Bands {
+        heading: heading_bands(own, bodies, cfg),
+        flight_path: flight_path_bands(own, bodies, cfg),
+        speed: speed_bands(own, bodies, cfg, min_speed, max_speed),
+    }
+}
+
+/// The heading bands (rad, on [−π, π)).
+pub fn heading_bands<B: Body>(own: &Own, bodies: &[B], cfg: &PlanConfig) -> Vec<Band> {
+    let (s, phi) = (own.state.speed, own.state.flight_path);
+    let circle = Circle {
+        c0: Vector3::new(0.0, 0.0, s * phi.sin()),
+        e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
+        e2: Vector3::new(0.0, s * phi.cos(), 0.0),
+    };
+    circle_bands(
+        own,
+        bodies,
+        cfg,
+        &circle,
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+    )
+}
+
+/// The flight-path angle bands (rad, on [−π/2, π/2]).
+pub fn flight_path_bands<B: Body>(own: &Own, bodies: &[B], cfg: &PlanConfig) -> Vec<Band> {
+    let (s, psi) = (own.state.speed, own.state.heading);
+    let circle = Circle {
+        c0: Vector3::zeros(),
+        e1: Vector3::new(s * psi.cos(), s * psi.sin(), 0.0),
+        e2: Vector3::new(0.0, 0.0, s),
+    };
+    let h = std::f64::consts::FRAC_PI_2;
+    circle_bands(own, bodies, cfg, &circle, -h, h)
+}
+
+/// The speed bands (m/s, on `[min_speed, max_speed]`) along the current
+/// direction of flight.
+pub fn speed_bands<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    cfg: &PlanConfig,
+    min_speed: f64,
+    max_speed: f64,
+) -> Vec<Band> {
+    let d = own.state.velocity().normalize();
+    let velocity = |s: f64| d * s;
+    let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
+    for body in bodies {
+        let (l, u, c, _, h) = terms(own, body, cfg);
+        // w = σ d − u: b and |w|² as polynomials in σ (low to high)
+        let b = [-l.dot(&u), l.dot(&d)];
+        let w2 = [u.norm_squared(), -2.0 * d.dot(&u), 1.0];
+        let b2 = [b[0] * b[0], 2.0 * b[0] * b[1], b[1] * b[1]];
+        let mut e = quadratic_roots(&[b2[0] - c * w2[0], b2[1] - c * w2[1], b2[2] - c * w2[2]])
+            .as_slice()
+            .to_vec();
+        e.extend_from_slice(
+            quadratic_roots(&[
+                -c + 2.0 * h * b[0] - h * h * w2[0],
+                2.0 * h * b[1] - h * h * w2[1],
+                -h * h * w2[2],
+            ])
+            .as_slice(),
+        );
+        if c <= 0.0 {
+            e.extend_from_slice(quadratic_roots(&[b[0], b[1], 0.0]).as_slice());
+        }
+        edges.push(e);
+    }
+    merge(own, bodies, cfg, &velocity, min_speed, max_speed, &edges)
+}
+
+/// `v(α) = c0 + e1 cos α + e2 sin α`.
+struct Circle {
+    c0: Vector3<f64>,
+    e1: Vector3<f64>,
+    e2: Vector3<f64>,
+}
+
+/// A trigonometric polynomial of degree 2: the coefficients of 1, cos α,
+/// sin α, cos 2α, sin 2α.
+type Trig = [f64; 5];
+
+/// `p0 + p1 cos α + p2 sin α` times `q0 + q1 cos α + q2 sin α`.
+fn product(p: [f64; 3], q: [f64; 3]) -> Trig {
+    // cos² = (1 + cos 2α)/2, sin² = (1 − cos 2α)/2, sin cos = sin 2α / 2
+    [
+        p[0] * q[0] + 0.5 * (p[1] * q[1] + p[2] * q[2]),
+        p[0] * q[1] + p[1] * q[0],
+        p[0] * q[2] + p[2] * q[0],
+        0.5 * (p[1] * q[1] - p[2] * q[2]),
+        0.5 * (p[1] * q[2] + p[2] * q[1]),
+    ]
+}
+
+fn combine(terms: &[(f64, Trig)]) -> Trig {
+    let mut out = [0.0; 5];
+    for (k, t) in terms {
+        for i in 0..5 {
+            out[i] += k * t[i];
+        }
+    }
+    out
+}
+
+fn trig_at(t: &Trig, a: f64) -> f64 {
+    let (s, c) = a.sin_cos();
+    t[0] + t[1] * c + t[2] * s + t[3] * (2.0 * c * c - 1.0) + t[4] * 2.0 * s * c
+}
+
+fn trig_slope(t: &Trig, a: f64) -> f64 {
+    let (s, c) = a.sin_cos();
+    -t[1] * s + t[2] * c - 2.0 * t[3] * (2.0 * s * c) + 2.0 * t[4] * (2.0 * c * c - 1.0)
+}
+
+/// The body's LOS, velocity, `c = ρ² − R_p²`, R_p² and the horizon.
+fn terms(
+    own: &Own,
+    body: &impl Body,
+    cfg: &PlanConfig,
+) -> (Vector3<f64>, Vector3<f64>, f64, f64, f64) {
+    let l = body.position() - own.state.position;
+    let r = (body.radius() + own.radius) * cfg.inflate();
+    (
+        l,
+        body.velocity(),
+        l.norm_squared() - r * r,
+        r * r,
+        cfg.horizon,
+    )
+}
+
+fn circle_bands<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    cfg: &PlanConfig,
+    circle: &Circle,
+    lo: f64,
+    hi: f64,
+) -> Vec<Band> {
+    let velocity = |a: f64| circle.c0 + circle.e1 * a.cos() + circle.e2 * a.sin();
+    let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
+    for body in bodies {
+        let (l, u, c, _, h) = terms(own, body, cfg);
+        let a = circle.c0 - u;
+        // b(α) and |w(α)|² as trigonometric polynomials
+        let lin_b = [l.dot(&a), l.dot(&circle.e1), l.dot(&circle.e2)];
+        let lin_w = [a, circle.e1, circle.e2];
+        let mut w2 = [0.0; 5];
+        for i in 0..3 {
+            for j in 0..3 {
+                let mut p = [0.0; 3];
+                let mut q = [0.0; 3];
+                p[i] = 1.0;
+                q[j] = lin_w[i].dot(&lin_w[j]);
+                let t = product(p, q);
+                for k in 0..5 {
+                    w2[k] += t[k];
+                }
+            }
+        }
+        let b: Trig = [lin_b[0], lin_b[1], lin_b[2], 0.0, 0.0];
+        let b2 = product(lin_b, lin_b);
+        let mut e: Vec<f64> = Vec::with_capacity(13);
+        // inside the cone, and inside R_p at the horizon (module docs)
+        e.extend_from_slice(trig_roots(&combine(&[(1.0, b2), (-c, w2)])).as_slice());
+        e.extend_from_slice(
+            trig_roots(&combine(&[
+                (2.0 * h, b),
+                (-h * h, w2),
+                (-c, [1.0, 0.0, 0.0, 0.0, 0.0]),
+            ]))
+            .as_slice(),
+        );
+        if c <= 0.0 {
+            e.extend_from_slice(trig_roots(&b).as_slice());
+        }
+        // t = tan(α/2) misses α = π
+        e.push(std::f64::consts::PI);
+        edges.push(e);
+    }
+    merge(own, bodies, cfg, &velocity, lo, hi, &edges)
+}
+
+/// The bands on [lo, hi]: each body's conflict intervals between its edges
+/// (labelled by a test at each midpoint), their union, and its complement.
+fn merge<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    cfg: &PlanConfig,
+    velocity: &dyn Fn(f64) -> Vector3<f64>,
+    lo: f64,
+    hi: f64,
+    edges: &[Vec<f64>],
+) -> Vec<Band> {
+    let inflate = cfg.inflate();
+    let mut conflicts: Vec<(f64, f64)> = Vec::new();
+    let mut cuts: Vec<f64> = Vec::new();
+    for (body, e) in bodies.iter().zip(edges) {
+        cuts.clear();
+        cuts.push(lo);
+        cuts.extend(e.iter().copied().filter(|x| *x > lo && *x < hi));
+        cuts.push(hi);
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        for w in cuts.windows(2) {
+            let mid = 0.5 * (w[0] + w[1]);
+            if conflict_time(own, &velocity(mid), body, inflate, cfg.horizon).is_some() {
+                match conflicts.last_mut() {
+                    Some(last) if last.1 == w[0] => last.1 = w[1],
+                    _ => conflicts.push((w[0], w[1])),
+                }
+            }
+        }
+    }
+    conflicts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut out: Vec<Band> = Vec::new();
+    let mut at = lo;
+    for (a, b) in conflicts {
+        if a > at {
+            out.push(Band {
+                lo: at,
+                hi: a,
+                free: true,
+            });
+            at = a;
+        }
+        if b > at {
+            match out.last_mut() {
+                Some(last) if !last.free && last.hi >= a => last.hi = b,
+                _ => out.push(Band {
+                    lo: at,
+                    hi: b,
+                    free: false,
+                }),
+            }
+            at = b;
+        }
+    }
+    if at < hi || out.is_empty() {
+        out.push(Band {
+            lo: at,
+            hi,
+            free: true,
+        });
+    }
+    out
+}
+
+/// The real roots of `q[0] + q[1] x + q[2] x²`.
+fn quadratic_roots(q: &[f64; 3]) -> Roots {
+    let mut r = Roots::default();
+    let (c, b, a) = (q[0], q[1], q[2]);
+    let scale = a.abs().max(b.abs()).max(c.abs());
+    if scale == 0.0 {
+        return r;
+    }
+    if a.abs() <= 1e-12 * scale {
+        if b != 0.0 {
+            r.push(-c / b);
+        }
+        return r;
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return r;
+    }
+    // without cancellation
+    let k = -0.5 * (b + b.signum() * disc.sqrt());
+    if k != 0.0 {
+        r.push(c / k);
+    }
+    r.push(k / a);
+    r
+}
+
+/// The roots in (−π, π) of a degree-2 trigonometric polynomial: with
+/// t = tan(α/2) it is a quartic in t over (1 + t²)²; its real roots
+/// ([`poly_roots`]) give α = 2 atan t, polished by Newton's method on the
+/// trigonometric polynomial itself near ±π.
+fn trig_roots(p: &Trig) -> Roots {
+    let [k0, k1, k2, k3, k4] = *p;
+    // coefficients of t⁰ … t⁴
+    let q = [
+        k0 + k1 + k3,
+        2.0 * k2 + 4.0 * k4,
+        2.0 * k0 - 6.0 * k3,
+        2.0 * k2 - 4.0 * k4,
+        k0 - k1 + k3,
+    ];
+    let scale = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if scale == 0.0 || !scale.is_finite() {
+        return Roots::default();
+    }
+    let q = q.map(|x| x / scale);
+    let ts = poly_roots(&q);
+    let mut out = Roots::default();
+    for &t in ts.as_slice().iter().filter(|t| t.is_finite()) {
+        let mut a = 2.0 * t.atan();
+        // t is exact to its rounding; α = 2 atan t loses it only where t
+        // is large (α near ±π)
+        let polish = if t.abs() > 100.0 { 3 } else { 0 };
+        for _ in 0..polish {
+            let d = trig_slope(p, a);
+            if d == 0.0 {
+                break;
+            }
+            let next = a - trig_at(p, a) / d;
+            if !next.is_finite() || (next - a).abs() > 1e-3 {
+                break;
+            }
+            a = next;
+        }
+        out.push(a);
+    }
+    out
+}
+
+/// At most four real roots, without allocating.
+#[derive(Clone, Copy, Default)]
+struct Roots {
+    v: [f64; 4],
+    n: usize,
+}
+
+impl Roots {
+    fn push(&mut self, x: f64) {
+        if self.n < 4 {
+            self.v[self.n] = x;
+            self.n += 1;
+        }
+    }
+    fn as_slice(&self) -> &[f64] {
+        &self.v[..self.n]
+    }
+}
+
+/// The real roots of the polynomial `q[0] + q[1] x + … + q[n] xⁿ`
+/// (n ≤ 4, trailing near-zero coefficients dropped), by isolation: the
+/// roots of the derivative split the line, within Cauchy's bound, into
+/// monotone pieces, and each piece whose ends differ in sign holds one
+/// root, found by bracketed Newton steps.
+fn poly_roots(q: &[f64]) -> Roots {
+    let mut roots = Roots::default();
+    let scale = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let n = match (0..q.len()).rev().find(|&d| q[d].abs() > 1e-13 * scale) {
+        Some(n) if n > 0 => n,
+        _ => return roots,
+    };
+    let q = &q[..=n];
+    if n <= 2 {
+        let mut c = [0.0; 3];
+        c[..=n].copy_from_slice(q);
+        return quadratic_roots(&c);
+    }
+    let bound = 1.0 + q[..n].iter().fold(0.0f64, |m, x| m.max((x / q[n]).abs()));
+    let mut d = [0.0; 4];
+    for k in 1..=n {
+        d[k - 1] = k as f64 * q[k];
+    }
+    let d = &d[..n];
+    let mut cuts = [0.0; 6];
+    let mut m = 0;
+    cuts[m] = -bound;
+    m += 1;
+    let mut crit = poly_roots(d);
+    let crit = &mut crit.v[..crit.n];
+    crit.sort_by(f64::total_cmp);
+    for &x in crit.iter().filter(|x| x.abs() < bound) {
+        cuts[m] = x;
+        m += 1;
+    }
+    cuts[m] = bound;
+    m += 1;
+    let at = |x: f64| q.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    let slope = |x: f64| d.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    for w in cuts[..m].windows(2) {
+        let (mut lo, mut hi) = (w[0], w[1]);
+        let (flo, fhi) = (at(lo), at(hi));
+        if flo == 0.0 {
+            roots.push(lo);
+            continue;
+        }
+        if flo.signum() == fhi.signum() {
+            continue;
+        }
+        let rising = fhi > flo;
+        let mut x = 0.5 * (lo + hi);
+        for _ in 0..100 {
+            let f = at(x);
+            if f == 0.0 {
+                break;
+            }
+            if (f > 0.0) == rising {
+                hi = x;
+            } else {
+                lo = x;
+            }
+            let df = slope(x);
+            let newton = if df != 0.0 { x - f / df } else { f64::NAN };
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            let done =
+                (next - x).abs() <= 1e-15 * (1.0 + x.abs()) || hi - lo <= 1e-15 * (1.0 + x.abs());
+            x = next;
+            if done {
+                break;
+            }
+        }
+        roots.push(x);
+    }
+    roots
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::guidance::{OverloadLimit, UavState};
+    use crate::plan::PlainBody;
+    use std::f64::consts::PI;
+
+    const CFG: PlanConfig = PlanConfig {
+        margin: 0.0,
+        horizon: 60.0,
+        convergence_tolerance: 1e-3,
+    };
+
+    fn own(speed: f64, heading: f64, flight_path: f64) -> Own {
+        let state = UavState::new(Vector3::zeros(), speed, heading, flight_path);
+        Own {
+            id: 0,
+            state,
+            velocity: state.velocity(),
+            radius: 5.0,
+            limit: OverloadLimit::new(3.0),
+            maneuver: None,
+        }
+    }
+
+    fn body(id: u64, p: [f64; 3], v: [f64; 3], r: f64) -> PlainBody {
+        PlainBody {
+            id,
+            position: Vector3::from(p),
+            velocity: Vector3::from(v),
+            radius: r,
+            is_uav: false,
+            intent: None,
+        }
+    }
+
+    /// A small deterministic generator (xorshift), so the cases are fixed.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn range(&mut self, a: f64, b: f64) -> f64 {
+            a + (b - a) * self.next()
+        }
+    }
+
+    fn free_at(bands: &[Band], x: f64) -> Option<bool> {
+        bands
+            .iter()
+            .find(|b| b.lo <= x && x <= b.hi)
+            .map(|b| b.free)
+    }
+
+    fn near_edge(bands: &[Band], x: f64, tol: f64) -> bool {
+        bands
+            .iter()
+            .any(|b| (b.lo - x).abs() <= tol || (b.hi - x).abs() <= tol)
+    }
+
+    #[test]
+    fn a_head_on_obstacle_blocks_a_symmetric_heading_band() {
+        let o = own(50.0, 0.0, 0.0);
+        let b = [body(1, [1000.0, 0.0, 0.0], [0.0, 0.0, 0.0], 95.0)];
+        let h = heading_bands(&o, &b, &CFG);
+        // conflict where the heading is within asin(R_p/ρ) of the LOS
+        let half = (100.0f64 / 1000.0).asin();
+        let blocked: Vec<&Band> = h.iter().filter(|x| !x.free).collect();
+        assert_eq!(blocked.len(), 1, "{h:?}");
+        assert!(
+            (blocked[0].lo + half).abs() < 1e-9 && (blocked[0].hi - half).abs() < 1e-9,
+            "{h:?}"
+        );
+        assert_eq!(h.first().unwrap().lo, -std::f64::consts::PI);
+        assert_eq!(h.last().unwrap().hi, std::f64::consts::PI);
+    }
+
+    /// Every sampled velocity's verdict (conflict with some body or not)
+    /// is its band's, away from the band edges by the sampling step: 300
+    /// random states against 1–20 moving bodies, heading and flight-path
+    /// angle at 0.05° steps, speed at 0.01 m/s.
+    #[test]
+    fn bands_agree_with_dense_sampling() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut checked = 0usize;
+        let mut blocked = 0usize;
+        for case in 0..300 {
+            let o = own(
+                rng.range(20.0, 80.0),
+                rng.range(-3.1, 3.1),
+                rng.range(-0.5, 0.5),
+            );
+            let n = 1 + (rng.next() * 20.0) as usize;
+            let bodies: Vec<PlainBody> = (0..n)
+                .map(|i| {
+                    let d = rng.range(150.0, 2500.0);
+                    let (az, el) = (rng.range(-PI, PI), rng.range(-0.6, 0.6));
+                    let p = [
+                        d * el.cos() * az.cos(),
+                        d * el.cos() * az.sin(),
+                        d * el.sin(),
+                    ];
+                    let s = rng.range(0.0, 60.0);
+                    let (vaz, vel) = (rng.range(-PI, PI), rng.range(-0.4, 0.4));
+                    let v = [
+                        s * vel.cos() * vaz.cos(),
+                        s * vel.cos() * vaz.sin(),
+                        s * vel.sin(),
+                    ];
+                    body(i as u64 + 1, p, v, rng.range(5.0, 120.0))
+                })
+                .collect();
+            let (smin, smax) = (10.0, 100.0);
+            let all = bands(&o, &bodies, &CFG, smin, smax);
+            let conflict = |v: Vector3<f64>| {
+                bodies
+                    .iter()
+                    .any(|b| conflict_time(&o, &v, b, CFG.inflate(), CFG.horizon).is_some())
+            };
+            let (s, psi, phi) = (o.state.speed, o.state.heading, o.state.flight_path);
+            let step = 0.05f64.to_radians();
+            let mut a = -std::f64::consts::PI;
+            while a < std::f64::consts::PI {
+                let v = crate::guidance::geometry::velocity_from_angles(s, a, phi);
+                let c = conflict(v);
+                if !near_edge(&all.heading, a, step) {
+                    assert_eq!(
+                        free_at(&all.heading, a),
+                        Some(!c),
+                        "case {case}: heading {a}"
+                    );
+                    checked += 1;
+                    blocked += usize::from(c);
+                }
+                a += step;
+            }
+            let mut a = -std::f64::consts::FRAC_PI_2;
+            while a <= std::f64::consts::FRAC_PI_2 {
+                let v = crate::guidance::geometry::velocity_from_angles(s, psi, a);
+                if !near_edge(&all.flight_path, a, step) {
+                    assert_eq!(
+                        free_at(&all.flight_path, a),
+                        Some(!conflict(v)),
+                        "case {case}: φ {a}"
+                    );
+                    checked += 1;
+                }
+                a += step;
+            }
+            let d = o.state.velocity().normalize();
+            let mut sp = smin;
+            while sp <= smax {
+                if !near_edge(&all.speed, sp, 0.01) {
+                    assert_eq!(
+                        free_at(&all.speed, sp),
+                        Some(!conflict(d * sp)),
+                        "case {case}: speed {sp}"
+                    );
+                    checked += 1;
+                }
+                sp += 0.01;
+            }
+        }
+        // the cases must exercise both verdicts
+        assert!(
+            checked > 1_000_000 && blocked > 10_000,
+            "{checked} checked, {blocked} blocked"
+        );
+    }
+}
