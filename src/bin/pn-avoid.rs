@@ -9,6 +9,8 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use pn_avoid::scene::overrides::Overrides;
 
+#[path = "cli/bands.rs"]
+mod bands;
 #[path = "cli/batch.rs"]
 mod batch;
 #[path = "cli/checks.rs"]
@@ -85,6 +87,26 @@ enum Command {
         /// the recorded times are thinned to fit.
         #[arg(long, default_value_t = pn_avoid::report::replay::ReplayOptions::default().max_samples)]
         max_samples: usize,
+    },
+    /// A UAV's guidance bands at a time of the scene's run: the intervals
+    /// of heading, flight-path angle and speed whose straight line is in
+    /// conflict within the horizon with a body it senses then, and the
+    /// conflict-free ones (exact, from the collision cones).
+    Bands {
+        /// The scene file (RON, or JSON when it ends in `.json`).
+        scene: PathBuf,
+        #[command(flatten)]
+        overrides: OverrideArgs,
+        /// The UAV's name.
+        #[arg(long)]
+        uav: String,
+        /// The time, s (rounded to the step).
+        #[arg(long)]
+        at: f64,
+        /// Print JSON instead of a table (angles in degrees; an unbounded
+        /// speed range ends in `null`).
+        #[arg(long)]
+        json: bool,
     },
     /// Validate a scene and print, for each UAV against its first threat,
     /// the geometry, the collision check and the gain bounds.
@@ -328,6 +350,13 @@ fn main() -> ExitCode {
             run(scene, &overrides, out, opts)
         }
         Command::View { dir, max_samples } => view::view(&dir, max_samples),
+        Command::Bands {
+            scene,
+            overrides,
+            uav,
+            at,
+            json,
+        } => bands::bands_command(&scene, &overrides.into_overrides(), &uav, at, json),
         Command::Check {
             scene,
             overrides,

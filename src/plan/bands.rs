@@ -272,7 +272,12 @@ fn merge<B: Body>(
         cuts.sort_by(f64::total_cmp);
         cuts.dedup();
         for w in cuts.windows(2) {
-            let mid = 0.5 * (w[0] + w[1]);
+            // (an unbounded speed range: a finite point of its last piece)
+            let mid = if w[1].is_finite() {
+                0.5 * (w[0] + w[1])
+            } else {
+                2.0 * w[0].abs() + 1.0
+            };
             if conflict_time(own, &velocity(mid), body, inflate, cfg.horizon).is_some() {
                 match conflicts.last_mut() {
                     Some(last) if last.1 == w[0] => last.1 = w[1],
@@ -561,6 +566,32 @@ mod tests {
         );
         assert_eq!(h.first().unwrap().lo, -std::f64::consts::PI);
         assert_eq!(h.last().unwrap().hi, std::f64::consts::PI);
+    }
+
+    #[test]
+    fn every_speed_toward_a_still_obstacle_is_a_conflict() {
+        let o = own(50.0, 0.0, 0.0);
+        let b = [body(1, [1000.0, 0.0, 0.0], [0.0, 0.0, 0.0], 95.0)];
+        let cfg = PlanConfig {
+            horizon: 1e9,
+            ..CFG
+        };
+        let s = speed_bands(&o, &b, &cfg, 0.001, f64::INFINITY);
+        assert_eq!(
+            s,
+            vec![Band {
+                lo: 0.001,
+                hi: f64::INFINITY,
+                free: false
+            }]
+        );
+        // within 60 s only speeds that reach R_p in time: ρ − R_p = 900 m
+        let s = speed_bands(&o, &b, &CFG, 0.001, 100.0);
+        assert_eq!(s.len(), 2, "{s:?}");
+        assert!(
+            s[0].free && !s[1].free && (s[0].hi - 15.0).abs() < 1e-9,
+            "{s:?}"
+        );
     }
 
     /// Every sampled velocity's verdict (conflict with some body or not)
