@@ -58,7 +58,7 @@ pub fn to_acmi(rec: &Recording) -> String {
                 declared[i] = true;
                 let kind = match track.kind {
                     BodyKind::Uav => "Air+FixedWing",
-                    BodyKind::Obstacle => "Misc+Shape",
+                    BodyKind::Obstacle => "Misc",
                 };
                 let colour = match track.kind {
                     BodyKind::Uav => "Blue",
