@@ -803,7 +803,10 @@ fn run(path: PathBuf, overrides: &Overrides, out: PathBuf, opts: RunOutputs) -> 
         eprintln!("error: plotting: {e} (the run's verdict above stands)");
         return ExitCode::from(2);
     }
-    if html && let Err(code) = view::write_both(&out, view::default_options()) {
+    if html
+        && let Err(code) =
+            view::write_both(&out, pn_avoid::report::replay::ReplayOptions::default())
+    {
         return code;
     }
     if summary_to.as_deref() == Some("-") {

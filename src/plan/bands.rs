@@ -114,7 +114,7 @@ pub fn speed_bands<B: Body>(
     let velocity = |s: f64| d * s;
     let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
     for body in bodies {
-        let (l, u, c, _, h) = terms(own, body, cfg);
+        let (l, u, c, h) = terms(own, body, cfg);
         // w = σ d − u: b and |w|² as polynomials in σ (low to high)
         let b = [-l.dot(&u), l.dot(&d)];
         let w2 = [u.norm_squared(), -2.0 * d.dot(&u), 1.0];
@@ -181,21 +181,11 @@ fn trig_slope(t: &Trig, a: f64) -> f64 {
     -t[1] * s + t[2] * c - 2.0 * t[3] * (2.0 * s * c) + 2.0 * t[4] * (2.0 * c * c - 1.0)
 }
 
-/// The body's LOS, velocity, `c = ρ² − R_p²`, R_p² and the horizon.
-fn terms(
-    own: &Own,
-    body: &impl Body,
-    cfg: &PlanConfig,
-) -> (Vector3<f64>, Vector3<f64>, f64, f64, f64) {
+/// The body's LOS, velocity, `c = ρ² − R_p²` and the horizon.
+fn terms(own: &Own, body: &impl Body, cfg: &PlanConfig) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
     let l = body.position() - own.state.position;
     let r = (body.radius() + own.radius) * cfg.inflate();
-    (
-        l,
-        body.velocity(),
-        l.norm_squared() - r * r,
-        r * r,
-        cfg.horizon,
-    )
+    (l, body.velocity(), l.norm_squared() - r * r, cfg.horizon)
 }
 
 fn circle_bands<B: Body>(
@@ -209,7 +199,7 @@ fn circle_bands<B: Body>(
     let velocity = |a: f64| circle.c0 + circle.e1 * a.cos() + circle.e2 * a.sin();
     let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
     for body in bodies {
-        let (l, u, c, _, h) = terms(own, body, cfg);
+        let (l, u, c, h) = terms(own, body, cfg);
         let a = circle.c0 - u;
         // b(α) and |w(α)|² as trigonometric polynomials
         let lin_b = [l.dot(&a), l.dot(&circle.e1), l.dot(&circle.e2)];

@@ -8,22 +8,12 @@ use std::process::ExitCode;
 use nalgebra::Vector3;
 use pn_avoid::guidance::{OverloadLimit, UavState, geometry::velocity_from_angles};
 use pn_avoid::plan::{Band, Own, PlainBody, PlanConfig, bands};
+use pn_avoid::report::replay::{BodyKind, Sample, parse_trajectories};
 use pn_avoid::scene::overrides::Overrides;
 
 fn fail(msg: String) -> ExitCode {
     eprintln!("error: {msg}");
     ExitCode::from(2)
-}
-
-/// One row of the run's trajectories at the time asked.
-struct Row {
-    name: String,
-    kind: String,
-    position: Vector3<f64>,
-    speed: f64,
-    heading: f64,
-    flight_path: f64,
-    radius: f64,
 }
 
 /// `pn-avoid bands`.
@@ -64,35 +54,40 @@ pub fn bands_command(
         return fail(e.to_string());
     }
     let t = pn_avoid::run::tidy_time(k as f64 * dt);
-    let mut reader = csv::Reader::from_reader(csv.as_slice());
-    let rows: Vec<Row> = reader
-        .records()
-        .filter_map(Result::ok)
-        .filter(|r| r[0].parse::<f64>().ok() == Some(t))
-        .filter_map(|r| {
-            let f = |i: usize| r[i].parse::<f64>().ok();
-            Some(Row {
-                name: r[1].to_string(),
-                kind: r[12].to_string(),
-                position: Vector3::new(f(2)?, f(3)?, f(4)?),
-                speed: f(5)?,
-                heading: f(6)?.to_radians(),
-                flight_path: f(7)?.to_radians(),
-                radius: f(13)?,
-            })
+    let rec = match parse_trajectories(Path::new("trajectories.csv"), &csv) {
+        Ok(r) => r,
+        Err(e) => return fail(e.to_string()),
+    };
+    // every body's row at `t`: (name, kind, radius, state there)
+    let rows: Vec<(&str, BodyKind, f64, &Sample)> = rec
+        .tracks
+        .iter()
+        .filter_map(|tr| {
+            let s = tr.samples.iter().find(|s| s.t == t)?;
+            Some((tr.name.as_str(), tr.kind, tr.radius, s))
         })
         .collect();
-    let Some(me) = rows.iter().find(|r| r.name == uav && r.kind == "uav") else {
+    let Some(&(_, _, my_radius, me)) = rows.iter().find(|r| r.0 == uav && r.1 == BodyKind::Uav)
+    else {
         return fail(format!(
             "--uav {uav:?} is not in the air at {t} s (not spawned yet, or home)"
         ));
     };
-    let state = UavState::new(me.position, me.speed, me.heading, me.flight_path);
+    let position = |s: &Sample| Vector3::from(s.position);
+    let velocity = |s: &Sample| {
+        velocity_from_angles(
+            s.speed,
+            s.heading_deg.to_radians(),
+            s.flight_path_deg.to_radians(),
+        )
+    };
+    let (heading, flight_path) = (me.heading_deg.to_radians(), me.flight_path_deg.to_radians());
+    let state = UavState::new(position(me), me.speed, heading, flight_path);
     let own = Own {
         id: 0,
         state,
         velocity: state.velocity(),
-        radius: me.radius,
+        radius: my_radius,
         limit: OverloadLimit::new(bundle.uav.max_overload).with_gravity(scene.config.gravity),
         maneuver: None,
     };
@@ -100,13 +95,13 @@ pub fn bands_command(
     let bodies: Vec<PlainBody> = rows
         .iter()
         .enumerate()
-        .filter(|(_, r)| r.name != uav && (r.position - me.position).norm() <= range)
-        .map(|(i, r)| PlainBody {
+        .filter(|(_, r)| r.0 != uav && (position(r.3) - position(me)).norm() <= range)
+        .map(|(i, &(_, kind, radius, s))| PlainBody {
             id: i as u64 + 1,
-            position: r.position,
-            velocity: velocity_from_angles(r.speed, r.heading, r.flight_path),
-            radius: r.radius,
-            is_uav: r.kind == "uav",
+            position: position(s),
+            velocity: velocity(s),
+            radius,
+            is_uav: kind == BodyKind::Uav,
             intent: None,
         })
         .collect();
@@ -122,33 +117,30 @@ pub fn bands_command(
         bundle.uav.min_speed,
         bundle.uav.max_speed,
     );
-    let deg = |v: &[Band]| -> Vec<serde_json::Value> {
+    // a band kind as JSON, its ends scaled by `k` (degrees or m/s)
+    let band_json = |v: &[Band], k: f64| -> Vec<serde_json::Value> {
         v.iter()
-            .map(|x| serde_json::json!({"lo": x.lo.to_degrees(), "hi": x.hi.to_degrees(), "free": x.free}))
+            .map(|x| serde_json::json!({"lo": x.lo * k, "hi": x.hi * k, "free": x.free}))
             .collect()
     };
-    let mps = |v: &[Band]| -> Vec<serde_json::Value> {
-        v.iter()
-            .map(|x| serde_json::json!({"lo": x.lo, "hi": x.hi, "free": x.free}))
-            .collect()
-    };
+    let deg = 1f64.to_degrees();
     if json {
         let out = serde_json::json!({
             "scene": scene.name, "uav": uav, "time_s": t,
-            "speed_mps": me.speed, "heading_deg": me.heading.to_degrees(),
-            "flight_path_deg": me.flight_path.to_degrees(),
+            "speed_mps": me.speed, "heading_deg": me.heading_deg,
+            "flight_path_deg": me.flight_path_deg,
             "bodies_sensed": bodies.len(), "horizon_s": cfg.horizon,
-            "heading_deg_bands": deg(&b.heading),
-            "flight_path_deg_bands": deg(&b.flight_path),
-            "speed_mps_bands": mps(&b.speed),
+            "heading_deg_bands": band_json(&b.heading, deg),
+            "flight_path_deg_bands": band_json(&b.flight_path, deg),
+            "speed_mps_bands": band_json(&b.speed, 1.0),
         });
         println!("{}", serde_json::to_string_pretty(&out).expect("json"));
     } else {
         println!(
             "{uav} at {t} s: speed {:.2} m/s, ψ {:.2}°, φ {:.2}°; {} bodies within {range} m, horizon {} s",
             me.speed,
-            me.heading.to_degrees(),
-            me.flight_path.to_degrees(),
+            me.heading_deg,
+            me.flight_path_deg,
             bodies.len(),
             cfg.horizon
         );
@@ -163,8 +155,8 @@ pub fn bands_command(
                 );
             }
         };
-        show("heading", &b.heading, "°", 1f64.to_degrees());
-        show("flight-path angle", &b.flight_path, "°", 1f64.to_degrees());
+        show("heading", &b.heading, "°", deg);
+        show("flight-path angle", &b.flight_path, "°", deg);
         show("speed", &b.speed, "m/s", 1.0);
     }
     ExitCode::SUCCESS

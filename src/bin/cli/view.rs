@@ -5,11 +5,6 @@ use std::process::ExitCode;
 
 use pn_avoid::report::replay::{ReplayOptions, write_acmi, write_replay};
 
-/// The page's default budget.
-pub fn default_options() -> ReplayOptions {
-    ReplayOptions::default()
-}
-
 /// Writes DIR/replay.html and DIR/run.acmi and says what they hold; exit
 /// 2 (with the reason) when the run's files are missing or malformed.
 pub fn write_both(dir: &Path, opts: ReplayOptions) -> Result<(), ExitCode> {

@@ -13,7 +13,9 @@ use std::path::{Path, PathBuf};
 
 pub use acmi::{METRES_PER_DEGREE, to_acmi};
 pub use html::replay_html;
-pub use tracks::{BodyKind, Encounter, ManeuverSpan, Recording, Sample, Track, read_run};
+pub use tracks::{
+    BodyKind, Encounter, ManeuverSpan, Recording, Sample, Track, parse_trajectories, read_run,
+};
 
 /// Why a replay could not be written.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

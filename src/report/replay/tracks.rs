@@ -179,13 +179,22 @@ fn read(p: &Path) -> Result<Vec<u8>, ReplayError> {
     })
 }
 
-/// The tracks of a `trajectories.csv` (header [`crate::run::TRAJECTORY_HEADER`]).
+/// The tracks of a `trajectories.csv` file.
 fn from_csv(path: &Path) -> Result<Recording, ReplayError> {
+    parse_trajectories(path, &read(path)?)
+}
+
+/// The tracks of `trajectories.csv` text (header
+/// [`crate::run::TRAJECTORY_HEADER`], as [`crate::run::run_with`] writes
+/// it), in order of first appearance; `path` names it in errors. Scene,
+/// time step, manoeuvres and encounters are left empty (they are the
+/// summary's, [`read_run`]).
+pub fn parse_trajectories(path: &Path, bytes: &[u8]) -> Result<Recording, ReplayError> {
     let bad = |line: u64, what: String| ReplayError::Parse {
         path: path.to_path_buf(),
         what: format!("line {line}: {what}"),
     };
-    let mut r = csv::Reader::from_reader(std::io::Cursor::new(read(path)?));
+    let mut r = csv::Reader::from_reader(bytes);
     let header: Vec<String> = r
         .headers()
         .map_err(|e| bad(1, e.to_string()))?
