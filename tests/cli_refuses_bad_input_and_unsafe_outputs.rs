@@ -364,7 +364,7 @@ fn names_never_escape_the_output_directory_or_their_csv_field() {
     let mut r = csv::Reader::from_path(out.join("encounters.csv")).unwrap();
     for row in r.records() {
         let row = row.unwrap();
-        assert_eq!(row.len(), 7, "{row:?}");
+        assert_eq!(row.len(), 11, "{row:?}");
         assert!(want.contains(&row[0]), "{row:?}");
     }
     // control characters and over-long names are refused by field

@@ -18,6 +18,9 @@
 //!   [`speed_bands`]): the conflict-free intervals of heading, flight-path
 //!   angle and speed, exactly from the collision cone (DAIDALUS's
 //!   guidance bands), with the same conflict test as the escape;
+//! - [`Alerter`] ([`AlertLevel`]): DAIDALUS's three-level alerter on the
+//!   same conflict test; [`alert_bands`]: the bands labelled with the
+//!   level each reaches, and recovery bands when none is below corrective;
 //! - [`gain_for`] with [`GainPolicy`]: the navigation gain a new
 //!   manoeuvre flies, from the encounter's bounds.
 //!
@@ -28,6 +31,8 @@
 //! escape adds at most [`EscapeGrid::candidates`] (65 by default, at most
 //! 129 × 33 = 4 257, the scene's validated bound) × 1 024.
 
+mod alert;
+mod alert_bands;
 mod bands;
 mod body;
 mod escape;
@@ -35,6 +40,8 @@ mod gain;
 mod pair;
 mod search;
 
+pub use alert::{AlertLevel, AlertThreshold, Alerter, AlerterError, BodyAlert, MAX_ALERTING_TIME};
+pub use alert_bands::{AlertBands, LevelBand, LevelBands, alert_bands};
 pub use bands::{Band, Bands, bands, flight_path_bands, heading_bands, speed_bands};
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
 pub use escape::{Escape, EscapeGrid, escape, escape_is_due};

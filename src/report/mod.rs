@@ -13,10 +13,13 @@ use crate::run::Summary;
 use crate::scene::Scene;
 
 /// The encounters as CSV text (header and one row each), quoted where a
-/// field needs it.
+/// field needs it; the alert columns (the UAV's most severe level against
+/// the other body and its time at each level, s) are empty without
+/// alerting.
 pub fn encounters_csv(s: &Summary) -> String {
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
     let mut w = csv::Writer::from_writer(Vec::new());
-    let row = |w: &mut csv::Writer<Vec<u8>>, r: [String; 7]| {
+    let row = |w: &mut csv::Writer<Vec<u8>>, r: [String; 11]| {
         w.write_record(r).expect("writing to memory");
     };
     row(
@@ -29,6 +32,10 @@ pub fn encounters_csv(s: &Summary) -> String {
             "time_s",
             "verdict",
             "would_have_collided",
+            "max_alert",
+            "preventive_s",
+            "corrective_s",
+            "warning_s",
         ]
         .map(String::from),
     );
@@ -43,6 +50,10 @@ pub fn encounters_csv(s: &Summary) -> String {
                 e.time_s.to_string(),
                 e.verdict.to_string(),
                 e.would_have_collided.map_or("".into(), |b| b.to_string()),
+                e.max_alert.unwrap_or_default().to_string(),
+                opt(e.alert_time_s.map(|a| a.preventive)),
+                opt(e.alert_time_s.map(|a| a.corrective)),
+                opt(e.alert_time_s.map(|a| a.warning)),
             ],
         );
     }

@@ -14,7 +14,10 @@ use crate::sim::{
     Flight, Guidance, Mode, Motion, SimEventKind, SimLog, Uav, Verification, install,
 };
 
+mod alerts;
 mod events;
+use alerts::AlertLog;
+pub use alerts::{AlertSummary, AlerterSettings, PerLevel};
 pub use events::EventSummary;
 use events::{Bodies, uav_summary};
 
@@ -36,6 +39,8 @@ pub struct TrackPoint {
     pub theta_plane: Option<crate::guidance::Plane>,
     /// Commanded normal overload, g.
     pub overload_g: f64,
+    /// The UAV's overall alert level (`None` without alerting).
+    pub alert: crate::plan::AlertLevel,
 }
 
 /// One obstacle's samples (the figures' input, `plots`).
@@ -163,6 +168,12 @@ pub struct EncounterSummary {
     pub verdict: &'static str,
     /// Flying straight on from first sight, they would have collided.
     pub would_have_collided: Option<bool>,
+    /// The UAV's most severe alert against the other body (`null` without
+    /// alerting; `none` when it never alerted).
+    pub max_alert: Option<&'static str>,
+    /// Time the UAV spent at each alert level against it, s (`null`
+    /// without alerting).
+    pub alert_time_s: Option<PerLevel<f64>>,
     /// The UAV's position at the minimum, m.
     pub uav_position_m: [f64; 3],
 }
@@ -217,6 +228,9 @@ pub struct KeyFigures {
     /// Losses of separation against the well-clear volume (`null` when
     /// the scene sets none).
     pub losses_of_separation: Option<usize>,
+    /// UAV–body pairs that reached each alert level (at least it;
+    /// `null` without alerting).
+    pub alert_pairs: Option<PerLevel<usize>>,
 }
 
 /// A loss of separation between two UAVs ([`crate::verify::WellClear`]).
@@ -321,6 +335,8 @@ pub struct ResolvedConfig {
     pub steps: u64,
     /// Whether it stopped once every goal was reached.
     pub until_goals: bool,
+    /// The alerter's thresholds (`null`: no alerting).
+    pub alerting: Option<AlerterSettings>,
 }
 
 impl ResolvedConfig {
@@ -341,6 +357,7 @@ impl ResolvedConfig {
             sense_every: c.sense_every,
             steps: scene.steps,
             until_goals: scene.until_goals,
+            alerting: c.alerting.as_ref().map(AlerterSettings::of),
         }
     }
 }
@@ -377,6 +394,9 @@ pub struct Summary {
     /// Losses of separation against the well-clear volume, in the order
     /// they began (empty without one).
     pub loss_of_separation: Vec<LossSummary>,
+    /// Each UAV's alerts against each body, in the order they began
+    /// (empty without alerting).
+    pub alerts: Vec<AlertSummary>,
     /// The scene's timed events, as they happened (in the order applied).
     pub events: Vec<EventSummary>,
 }
@@ -449,6 +469,7 @@ pub fn run_with(
     let mut obstacles_before: Vec<Motion> = Vec::new();
     let mut event_log = Vec::new();
     let mut pending = scene.events.iter().peekable();
+    let mut alert_log = scene.config.alerting.map(|_| AlertLog::default());
     while steps < scene.steps {
         while let Some(ev) = pending.next_if(|e| e.step <= steps) {
             event_log.push(events::apply(
@@ -478,6 +499,9 @@ pub fn run_with(
             );
         }
         schedule.run(&mut world);
+        if let Some(log) = alert_log.as_mut() {
+            log.observe(&world, uavs, steps as f64 * dt);
+        }
         if let Some(tr) = tracks.as_mut().filter(|_| record) {
             tr.uavs.resize(bodies.every_uav.len(), Vec::new());
             for (_, e) in &bodies.every_uav[tr.uav_radii.len()..] {
@@ -499,6 +523,9 @@ pub fn run_with(
                     theta_deg: g.theta.map(f64::to_degrees),
                     theta_plane: g.theta.and(g.side).map(|s| s.plane()),
                     overload_g: g.overload,
+                    alert: world
+                        .get::<crate::sim::Alert>(*e)
+                        .map_or(Default::default(), |a| a.level),
                 });
             }
             for ((n, e), m) in obstacles.iter().zip(&obstacles_before) {
@@ -669,19 +696,38 @@ pub fn run_with(
         .iter()
         .map(|(e, n)| (e.to_bits(), n.clone()))
         .collect();
+    let alerts = alert_log
+        .as_ref()
+        .map(|l| l.summaries(name, dt))
+        .unwrap_or_default();
+    let alert_of: HashMap<(&str, &str), &AlertSummary> = alerts
+        .iter()
+        .map(|a| ((a.uav.as_str(), a.other.as_str()), a))
+        .collect();
     let v = &world.resource::<Verification>().verifier;
     let encounters: Vec<EncounterSummary> = v
         .records()
         .iter()
-        .map(|r| EncounterSummary {
-            uav: by_bits.get(&r.uav).cloned().unwrap_or_default(),
-            other: by_bits.get(&r.other).cloned().unwrap_or_default(),
-            min_distance_m: r.min_distance,
-            min_clearance_m: r.min_clearance,
-            time_s: tidy_time(r.time),
-            verdict: r.verdict.name(),
-            would_have_collided: r.would_have_collided,
-            uav_position_m: r.positions.0.to_array(),
+        .map(|r| {
+            let uav = by_bits.get(&r.uav).cloned().unwrap_or_default();
+            let other = by_bits.get(&r.other).cloned().unwrap_or_default();
+            let alert = alert_of.get(&(uav.as_str(), other.as_str()));
+            EncounterSummary {
+                min_distance_m: r.min_distance,
+                min_clearance_m: r.min_clearance,
+                time_s: tidy_time(r.time),
+                verdict: r.verdict.name(),
+                would_have_collided: r.would_have_collided,
+                uav_position_m: r.positions.0.to_array(),
+                max_alert: alert_log
+                    .as_ref()
+                    .map(|_| alert.map_or(crate::plan::AlertLevel::None.name(), |a| a.max_level)),
+                alert_time_s: alert_log
+                    .as_ref()
+                    .map(|_| alert.map_or(PerLevel::default(), |a| a.time_s)),
+                uav,
+                other,
+            }
         })
         .collect();
     let losses: Vec<LossSummary> = v
@@ -729,6 +775,20 @@ pub fn run_with(
             .filter(|u| u.reached_goal == Some(true))
             .count(),
         losses_of_separation: vc.well_clear.map(|_| losses.len()),
+        alert_pairs: alert_log.as_ref().map(|_| PerLevel {
+            preventive: alerts
+                .iter()
+                .filter(|a| a.first_s.preventive.is_some())
+                .count(),
+            corrective: alerts
+                .iter()
+                .filter(|a| a.first_s.corrective.is_some())
+                .count(),
+            warning: alerts
+                .iter()
+                .filter(|a| a.first_s.warning.is_some())
+                .count(),
+        }),
     };
     Ok(Summary {
         schema_version: SUMMARY_SCHEMA_VERSION,
@@ -754,6 +814,7 @@ pub fn run_with(
         uavs: uav_summaries,
         encounters,
         loss_of_separation: losses,
+        alerts,
         events: event_log,
     })
 }

@@ -205,6 +205,40 @@ pub struct WellClearSpec {
     pub vertical_m: f64,
 }
 
+/// The three alert levels' thresholds ([`crate::plan::Alerter`]), each
+/// level's fields defaulting to DAIDALUS's DO-365 alerter on spheres:
+/// preventive 1.5 R_p and 55 s, corrective R_p and 55 s, warning R_p and
+/// 25 s. A more severe level's volume and time may not exceed the level
+/// before it.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct AlertingSpec {
+    /// Level 1.
+    #[serde(default)]
+    pub preventive: Option<AlertLevelSpec>,
+    /// Level 2.
+    #[serde(default)]
+    pub corrective: Option<AlertLevelSpec>,
+    /// Level 3.
+    #[serde(default)]
+    pub warning: Option<AlertLevelSpec>,
+}
+
+/// One alert level's thresholds.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct AlertLevelSpec {
+    /// The separation volume's radius, a multiple of R_p (in (0, 100]).
+    #[serde(default)]
+    pub volume_scale: Option<f64>,
+    /// Alerting time, s (in [0, 1e6]): the level holds when separation
+    /// would be lost within it.
+    #[serde(default)]
+    pub alerting_time_s: Option<f64>,
+}
+
 /// One UAV.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
@@ -420,6 +454,10 @@ pub struct SceneFile {
     /// Verifier settings.
     #[serde(default)]
     pub verify: Option<VerifySpec>,
+    /// Alert levels (default none: no alerting). `alerting: ()` takes
+    /// DAIDALUS's DO-365 shape ([`crate::plan::Alerter`]'s default).
+    #[serde(default)]
+    pub alerting: Option<AlertingSpec>,
     /// UAVs.
     #[serde(default)]
     pub uavs: Vec<UavSpec>,

@@ -482,6 +482,12 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
             config.escape = Some(crate::plan::EscapeGrid { headings, climbs });
         }
     }
+    config.alerting = f
+        .alerting
+        .as_ref()
+        .map(alerter)
+        .transpose()
+        .map_err(|(field, m)| bad("alerting", field, m))?;
     config
         .validate()
         .map_err(|e| bad("scene", "settings", e.to_string()))?;
@@ -500,4 +506,55 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
         steps,
         defaults,
     })
+}
+
+/// The `alerting` section, defaults filled in and checked: the field as
+/// written and why, on error.
+fn alerter(spec: &super::AlertingSpec) -> Result<crate::plan::Alerter, (&'static str, String)> {
+    use crate::plan::AlerterError;
+    let d = crate::plan::Alerter::default();
+    let level = |s: &Option<super::AlertLevelSpec>, t: crate::plan::AlertThreshold| {
+        let s = s.clone().unwrap_or_default();
+        crate::plan::AlertThreshold {
+            volume_scale: s.volume_scale.unwrap_or(t.volume_scale),
+            alerting_time: s.alerting_time_s.unwrap_or(t.alerting_time),
+        }
+    };
+    let a = crate::plan::Alerter {
+        preventive: level(&spec.preventive, d.preventive),
+        corrective: level(&spec.corrective, d.corrective),
+        warning: level(&spec.warning, d.warning),
+    };
+    // the alerter's fields as the scene file spells them
+    let written = |field: &str| -> &'static str {
+        match field {
+            "preventive.volume_scale" => "preventive.volume_scale",
+            "corrective.volume_scale" => "corrective.volume_scale",
+            "warning.volume_scale" => "warning.volume_scale",
+            "preventive.alerting_time" => "preventive.alerting_time_s",
+            "corrective.alerting_time" => "corrective.alerting_time_s",
+            _ => "warning.alerting_time_s",
+        }
+    };
+    match a.validate() {
+        Ok(()) => Ok(a),
+        Err(AlerterError::OutOfRange {
+            field,
+            value,
+            expected,
+        }) => Err((written(field), format!("must be {expected}, got {value}"))),
+        Err(AlerterError::OutOfOrder {
+            field,
+            value,
+            before,
+            before_value,
+        }) => Err((
+            written(field),
+            format!(
+                "{value} exceeds {} = {before_value}: a more severe level's volume and \
+                 alerting time may not exceed the less severe level's",
+                written(before)
+            ),
+        )),
+    }
 }

@@ -10,7 +10,7 @@ pub use crate::plan::GainPolicy;
 
 /// A UAV's fixed properties.
 #[derive(Component, Debug, Clone, PartialEq)]
-#[require(Motion, Guidance, Neighbors)]
+#[require(Motion, Guidance, Neighbors, Alert)]
 pub struct Uav {
     /// Radius r_uav, m (added to every obstacle's radius: R_p = r_obs + r_uav).
     pub radius: f64,
@@ -279,6 +279,28 @@ pub struct Guidance {
     pub error: Option<GuidanceError>,
     /// Events of this step, moved into [`super::SimLog`] after guidance.
     pub(crate) events: Vec<super::SimEventKind>,
+}
+
+/// A UAV's alert levels ([`super::SimConfig::alerting`]), written every
+/// step by the alert stage from the state the guidance saw: `None` and
+/// empty while alerting is off or the UAV has arrived.
+#[derive(Component, Debug, Clone, PartialEq, Default)]
+pub struct Alert {
+    /// The most severe level against any sensed body.
+    pub level: crate::plan::AlertLevel,
+    /// Every sensed body at preventive or above, in sensing order.
+    pub against: Vec<AlertAgainst>,
+}
+
+/// A UAV's alert against one body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AlertAgainst {
+    /// The body.
+    pub entity: Entity,
+    /// The level.
+    pub level: crate::plan::AlertLevel,
+    /// Time until that level's separation is lost, s (0: lost).
+    pub time_to_loss: f64,
 }
 
 /// One body as sensing sees it (found through rapier's broad-phase BVH).

@@ -83,8 +83,8 @@ use crate::guidance::{
     cone::collision_predicted, maneuver_step, plane_decomposition, resume_command,
 };
 use crate::plan::{
-    Escape, Maneuver, Own, PlanConfig, Threat, cancelling_pair_fix, choose_side, escape,
-    escape_is_due, gain_for, pair_side, plan_holds, plan_maneuver,
+    Escape, Maneuver, Own, Threat, cancelling_pair_fix, choose_side, escape, escape_is_due,
+    gain_for, pair_side, plan_holds, plan_maneuver,
 };
 
 /// Runs the guidance of every UAV, in parallel, on the bodies it senses
@@ -608,11 +608,7 @@ fn guide_core(
             _ => None,
         },
     };
-    let plan_cfg = PlanConfig {
-        margin: cfg.margin,
-        horizon: cfg.horizon,
-        convergence_tolerance: cfg.convergence_tolerance,
-    };
+    let plan_cfg = cfg.plan_config();
     let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
     let mut escaped: Option<Escape> = None;
     if let Some((ci, geom, check)) = current.as_ref()

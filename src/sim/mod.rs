@@ -126,6 +126,7 @@
 //! instructions, 0.80 → 0.62 µs per UAV-step (BENCHMARKS.md). A body's
 //! velocity is in [`Motion`], no longer in rapier.
 
+mod alert;
 mod components;
 pub(crate) mod convert;
 mod edits;
@@ -251,6 +252,11 @@ pub struct SimConfig {
     /// does not query rapier every step can skip the rest
     /// ([`PhysicsStep::WhenSensed`]): the same candidates, the same run.
     pub physics_step: PhysicsStep,
+    /// Alert levels ([`crate::plan::Alerter`], DAIDALUS's three-level
+    /// shape): each UAV's [`Alert`] is written every step (default
+    /// `None`: no alerting, the [`Alert`] components stay empty). It
+    /// changes nothing the guidance decides.
+    pub alerting: Option<crate::plan::Alerter>,
 }
 
 /// When rapier's collision pipeline runs ([`SimConfig::physics_step`]).
@@ -304,6 +310,7 @@ impl Default for SimConfig {
             multi_threat: true,
             escape: Some(crate::plan::EscapeGrid::default()),
             physics_step: PhysicsStep::EveryStep,
+            alerting: None,
         }
     }
 }
@@ -328,6 +335,9 @@ pub enum SimError {
         "UAV entity has no Flight component and a zero or non-finite Motion velocity to derive it from"
     )]
     MissingFlight,
+    /// [`SimConfig::alerting`]'s thresholds are out of range or order.
+    #[error(transparent)]
+    Alerter(#[from] crate::plan::AlerterError),
 }
 
 fn check(what: &'static str, value: f64, ok: bool, expected: &'static str) -> Result<(), SimError> {
@@ -401,7 +411,19 @@ impl SimConfig {
             (0.0..1.0).contains(&self.margin),
             "in [0, 1)",
         )?;
+        if let Some(a) = &self.alerting {
+            a.validate()?;
+        }
         Ok(())
+    }
+
+    /// The pure planning layer's settings.
+    pub fn plan_config(&self) -> crate::plan::PlanConfig {
+        crate::plan::PlanConfig {
+            margin: self.margin,
+            horizon: self.horizon,
+            convergence_tolerance: self.convergence_tolerance,
+        }
     }
 }
 
@@ -726,7 +748,9 @@ fn add_systems(schedule: &mut Schedule) {
         (physics::refresh_for_sensing, sense::sense_neighbors)
             .chain()
             .in_set(SimSystems::Sense),
-        guide::guide_uavs.in_set(SimSystems::Guide),
+        (guide::guide_uavs, alert::assess_alerts)
+            .chain()
+            .in_set(SimSystems::Guide),
         (physics::actuate_uavs, physics::actuate_obstacles)
             .chain()
             .in_set(SimSystems::Actuate),

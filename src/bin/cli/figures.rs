@@ -82,5 +82,7 @@ pub fn draw(
         .map(|t| t.iter().map(|p| [p.position[0], p.position[1]]).collect())
         .collect();
     plots::overview(out, summary, &flat, &tracks.obstacles, formats)?;
+    let names: Vec<String> = summary.uavs.iter().map(|u| u.name.clone()).collect();
+    plots::alert_timeline(out, &names, &tracks.uavs, formats)?;
     Ok(())
 }

@@ -6,7 +6,8 @@
 //! with its limit (Fig. 8/12), the horizontal track with the bodies it met
 //! and their paths (Fig. 14), the 3-D trajectory with their spheres (Fig.
 //! 9/13) — and a top-down overview of every track and obstacle with the
-//! closest encounters and collisions marked, each marker in the legend.
+//! closest encounters and collisions marked, each marker in the legend;
+//! with alerting, the alert levels against time (`alerts.png`).
 
 use plotters::prelude::*;
 
@@ -115,10 +116,12 @@ pub(crate) fn circle(x: f64, y: f64, r: f64) -> impl Iterator<Item = (f64, f64)>
     })
 }
 
+mod alerts;
 mod histogram;
 mod overview;
 mod uav;
 
+pub use alerts::alert_timeline;
 pub use histogram::clearance_histogram;
 pub use overview::overview;
 pub use uav::{Met, UavFigures, uav_figures};

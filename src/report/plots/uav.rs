@@ -440,6 +440,7 @@ mod tests {
             theta_deg: th,
             theta_plane: th.map(|_| Plane::Horizontal),
             overload_g: 0.0,
+            alert: Default::default(),
         };
         let track = [
             p(0.0, None),
