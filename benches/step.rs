@@ -116,6 +116,27 @@ fn guidance_maths(c: &mut Criterion) {
     g.bench_function("bands_20_bodies", |b| {
         b.iter(|| pn_avoid::plan::bands(black_box(&own), black_box(&bodies), &cfg, 10.0, 100.0))
     });
+    // the same, labelled with the default alerter's three levels (three
+    // band computations and the merge; recovery only when nothing is
+    // below corrective)
+    let alerter = pn_avoid::plan::Alerter::default();
+    g.bench_function("alert_bands_20_bodies", |b| {
+        b.iter(|| {
+            pn_avoid::plan::alert_bands(
+                black_box(&own),
+                black_box(&bodies),
+                &cfg,
+                &alerter,
+                10.0,
+                100.0,
+            )
+        })
+    });
+    // the alert levels alone (what the alert stage does per UAV-step)
+    let mut out = Vec::new();
+    g.bench_function("alerts_20_bodies", |b| {
+        b.iter(|| alerter.alerts(black_box(&own), black_box(&bodies), &cfg, &mut out))
+    });
     g.finish();
 }
 

@@ -9,6 +9,10 @@ use std::process::Command;
 const BIN: &str = env!("CARGO_BIN_EXE_pn-avoid");
 
 fn bands(at: &str) -> serde_json::Value {
+    bands_with(at, &[])
+}
+
+fn bands_with(at: &str, extra: &[&str]) -> serde_json::Value {
     let out = Command::new(BIN)
         .args([
             "bands",
@@ -19,6 +23,7 @@ fn bands(at: &str) -> serde_json::Value {
             at,
             "--json",
         ])
+        .args(extra)
         .output()
         .unwrap();
     assert!(
@@ -71,12 +76,108 @@ fn on_course_at_the_start_and_clear_after_the_manoeuvre() {
     ));
 }
 
+/// The level of the labelled interval holding `x`.
+fn level_at(kind: &serde_json::Value, x: f64) -> String {
+    let v = kind["bands"].as_array().unwrap();
+    for w in v.windows(2) {
+        assert_eq!(w[0]["hi"], w[1]["lo"], "{kind}");
+        assert_ne!(
+            w[0]["level"], w[1]["level"],
+            "adjacent equal labels merge: {kind}"
+        );
+    }
+    v.iter()
+        .find(|b| b["lo"].as_f64().unwrap() <= x && x <= b["hi"].as_f64().unwrap_or(f64::INFINITY))
+        .map(|b| b["level"].as_str().unwrap().to_string())
+        .expect("the value lies in a labelled interval")
+}
+
+#[test]
+fn labels_agree_with_the_run_s_alert_at_the_start() {
+    // the default alerter: no alert at the start (tests/alerting.rs), so
+    // the current heading, flight-path angle and speed are unlabelled;
+    // a faster speed on the same line reaches the corrective level
+    // (contact with R_p within 55 s: 17 320 m less the chord, at ≥ 290 m/s)
+    let d = bands("0");
+    let l = &d["alert_levels"];
+    assert_eq!(level_at(&l["heading_deg"], 137.0), "none");
+    assert_eq!(level_at(&l["flight_path_deg"], 35.0), "none");
+    assert_eq!(level_at(&l["speed_mps"], 244.0), "none");
+    assert_eq!(level_at(&l["speed_mps"], 300.0), "corrective");
+    assert!(l["heading_deg"]["recovery"].is_null());
+    // with the run's longer alerting times the start is corrective
+    // (summary first_s.corrective = 0 in tests/alerting.rs), and a
+    // heading far from the obstacle is not alerted
+    let set = "alerting=(preventive: (alerting_time_s: 70), corrective: (alerting_time_s: 70), warning: (alerting_time_s: 62))";
+    let d = bands_with("0", &["--set", set]);
+    let l = &d["alert_levels"];
+    assert_eq!(d["alerting"]["alerting_time_s"]["warning"], 62.0);
+    assert_eq!(level_at(&l["heading_deg"], 137.0), "corrective");
+    assert_eq!(level_at(&l["flight_path_deg"], 35.0), "corrective");
+    assert_eq!(level_at(&l["heading_deg"], -43.0), "none");
+    // the figure
+    let png = std::env::temp_dir().join(format!("pn_avoid_bands_{}.png", std::process::id()));
+    let out = Command::new(BIN)
+        .args([
+            "bands",
+            "scenes/paper_n165.ron",
+            "--uav",
+            "uav",
+            "--at",
+            "0",
+            "--set",
+            set,
+            "--plot",
+        ])
+        .arg(&png)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&png).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let px = &buf[..info.buffer_size()];
+    // the corrective colour (240, 120, 0) is drawn
+    assert!(
+        px.chunks(3).any(|c| c == [240, 120, 0]),
+        "no corrective band in the figure"
+    );
+    let _ = std::fs::remove_file(&png);
+}
+
 #[test]
 fn bad_requests_exit_2_naming_what_is_wrong() {
     for (args, says) in [
         (vec!["--uav", "nobody", "--at", "0"], "nobody"),
         (vec!["--uav", "uav", "--at", "1e9"], "--at"),
         (vec!["--uav", "uav", "--at", "nan"], "--at"),
+        (
+            vec![
+                "--uav",
+                "uav",
+                "--at",
+                "0",
+                "--plot",
+                "/nonexistent/dir/b.png",
+            ],
+            "--plot",
+        ),
+        (
+            vec![
+                "--uav",
+                "uav",
+                "--at",
+                "0",
+                "--set",
+                "alerting=(warning: (volume_scale: 2))",
+            ],
+            "warning.volume_scale",
+        ),
     ] {
         let out = Command::new(BIN)
             .args(["bands", "scenes/paper_n165.ron"])

@@ -107,6 +107,9 @@ enum Command {
         /// speed range ends in `null`).
         #[arg(long)]
         json: bool,
+        /// Also draw the bands, coloured by alert level, to this PNG file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Validate a scene and print, for each UAV against its first threat,
     /// the geometry, the collision check and the gain bounds.
@@ -356,7 +359,15 @@ fn main() -> ExitCode {
             uav,
             at,
             json,
-        } => bands::bands_command(&scene, &overrides.into_overrides(), &uav, at, json),
+            plot,
+        } => bands::bands_command(
+            &scene,
+            &overrides.into_overrides(),
+            &uav,
+            at,
+            json,
+            plot.as_deref(),
+        ),
         Command::Check {
             scene,
             overrides,

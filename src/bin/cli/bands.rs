@@ -1,13 +1,17 @@
-//! `pn-avoid bands SCENE --uav NAME --at T_S [--json]`: a UAV's guidance
-//! bands ([`pn_avoid::plan::bands`]) at a time of the scene's run, against
-//! every body within its sensing range, as the run had them then.
+//! `pn-avoid bands SCENE --uav NAME --at T_S [--json] [--plot FILE]`: a
+//! UAV's guidance bands ([`pn_avoid::plan::bands`]) at a time of the
+//! scene's run, against every body within its sensing range, as the run
+//! had them then; each interval labelled with the alert level it reaches
+//! ([`pn_avoid::plan::alert_bands`], the scene's alerter or, without one,
+//! the default), recovery bands when nothing is below corrective, and the
+//! figure.
 
 use std::path::Path;
 use std::process::ExitCode;
 
 use nalgebra::Vector3;
 use pn_avoid::guidance::{OverloadLimit, UavState, geometry::velocity_from_angles};
-use pn_avoid::plan::{Band, Own, PlainBody, PlanConfig, bands};
+use pn_avoid::plan::{Band, LevelBands, Own, PlainBody, alert_bands, bands};
 use pn_avoid::report::replay::{BodyKind, Sample, parse_trajectories};
 use pn_avoid::scene::overrides::Overrides;
 
@@ -23,6 +27,7 @@ pub fn bands_command(
     uav: &str,
     at_s: f64,
     json: bool,
+    plot: Option<&Path>,
 ) -> ExitCode {
     let mut scene = match pn_avoid::scene::load_with(path, overrides) {
         Ok(l) => l.scene,
@@ -105,11 +110,31 @@ pub fn bands_command(
             intent: None,
         })
         .collect();
-    let cfg = PlanConfig {
-        margin: scene.config.margin,
-        horizon: scene.config.horizon,
-        convergence_tolerance: scene.config.convergence_tolerance,
-    };
+    let cfg = scene.config.plan_config();
+    let alerter = scene.config.alerting.unwrap_or_default();
+    let (min_speed, max_speed) = (bundle.uav.min_speed, bundle.uav.max_speed);
+    let labelled = alert_bands(&own, &bodies, &cfg, &alerter, min_speed, max_speed);
+    if let Some(file) = plot {
+        let figure = pn_avoid::report::plots::BandFigure {
+            title: format!(
+                "{}: {uav} at {t} s, {} bodies sensed",
+                scene.name,
+                bodies.len()
+            ),
+            bands: &labelled,
+            heading,
+            flight_path,
+            speed: me.speed,
+            speed_top: if max_speed.is_finite() {
+                max_speed
+            } else {
+                2.0 * me.speed.max(min_speed).max(1.0)
+            },
+        };
+        if let Err(e) = pn_avoid::report::plots::band_figure(file, &figure) {
+            return fail(format!("--plot {}: {e}", file.display()));
+        }
+    }
     let b = bands(
         &own,
         &bodies,
@@ -123,6 +148,17 @@ pub fn bands_command(
             .map(|x| serde_json::json!({"lo": x.lo * k, "hi": x.hi * k, "free": x.free}))
             .collect()
     };
+    // labelled intervals and recovery bands as JSON, ends scaled by `k`
+    let level_json = |v: &LevelBands, k: f64| -> serde_json::Value {
+        serde_json::json!({
+            "bands": v.bands.iter().map(|x| serde_json::json!({
+                "lo": x.lo * k, "hi": x.hi * k, "level": x.level.name()
+            })).collect::<Vec<_>>(),
+            "recovery": v.recovery.as_ref().map(|(t, r)| serde_json::json!({
+                "time_s": t, "bands": band_json(r, k)
+            })),
+        })
+    };
     let deg = 1f64.to_degrees();
     if json {
         let out = serde_json::json!({
@@ -133,6 +169,12 @@ pub fn bands_command(
             "heading_deg_bands": band_json(&b.heading, deg),
             "flight_path_deg_bands": band_json(&b.flight_path, deg),
             "speed_mps_bands": band_json(&b.speed, 1.0),
+            "alerting": pn_avoid::run::AlerterSettings::of(&alerter),
+            "alert_levels": {
+                "heading_deg": level_json(&labelled.heading, deg),
+                "flight_path_deg": level_json(&labelled.flight_path, deg),
+                "speed_mps": level_json(&labelled.speed, 1.0),
+            },
         });
         println!("{}", serde_json::to_string_pretty(&out).expect("json"));
     } else {
@@ -158,6 +200,26 @@ pub fn bands_command(
         show("heading", &b.heading, "°", deg);
         show("flight-path angle", &b.flight_path, "°", deg);
         show("speed", &b.speed, "m/s", 1.0);
+        let levels = |name: &str, v: &LevelBands, unit: &str, k: f64| {
+            println!("{name}, by alert level:");
+            for x in &v.bands {
+                println!(
+                    "  {:>9.3} .. {:>9.3} {unit}  {}",
+                    x.lo * k,
+                    x.hi * k,
+                    x.level.name()
+                );
+            }
+            if let Some((t, r)) = &v.recovery {
+                println!("  recovery (corrective volume clear for {t:.2} s):");
+                for x in r {
+                    println!("  {:>9.3} .. {:>9.3} {unit}", x.lo * k, x.hi * k);
+                }
+            }
+        };
+        levels("heading", &labelled.heading, "°", deg);
+        levels("flight-path angle", &labelled.flight_path, "°", deg);
+        levels("speed", &labelled.speed, "m/s", 1.0);
     }
     ExitCode::SUCCESS
 }

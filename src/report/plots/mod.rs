@@ -7,7 +7,8 @@
 //! and their paths (Fig. 14), the 3-D trajectory with their spheres (Fig.
 //! 9/13) — and a top-down overview of every track and obstacle with the
 //! closest encounters and collisions marked, each marker in the legend;
-//! with alerting, the alert levels against time (`alerts.png`).
+//! with alerting, the alert levels against time (`alerts.png`); a UAV's
+//! guidance bands coloured by alert level ([`band_figure`]).
 
 use plotters::prelude::*;
 
@@ -117,11 +118,13 @@ pub(crate) fn circle(x: f64, y: f64, r: f64) -> impl Iterator<Item = (f64, f64)>
 }
 
 mod alerts;
+mod bands;
 mod histogram;
 mod overview;
 mod uav;
 
 pub use alerts::alert_timeline;
+pub use bands::{BandFigure, band_figure};
 pub use histogram::clearance_histogram;
 pub use overview::overview;
 pub use uav::{Met, UavFigures, uav_figures};
