@@ -337,6 +337,29 @@ pub struct ResolvedConfig {
     pub until_goals: bool,
     /// The alerter's thresholds (`null`: no alerting).
     pub alerting: Option<AlerterSettings>,
+    /// The sensor model (`null`: perfect sensing).
+    pub sensor: Option<SensorSettings>,
+}
+
+/// A sensor model as applied ([`crate::sim::sensor::SensorModel`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensorSettings {
+    /// Position noise σ per axis, m.
+    pub position_sigma_m: f64,
+    /// Velocity noise σ per axis, m/s.
+    pub velocity_sigma_mps: f64,
+    /// Position bias σ per axis, m.
+    pub position_bias_m: f64,
+    /// Velocity bias σ per axis, m/s.
+    pub velocity_bias_mps: f64,
+    /// Latency, steps.
+    pub latency_steps: u32,
+    /// Detection range, m (`null`: unlimited).
+    pub range_m: Option<f64>,
+    /// Detection probability per body and step.
+    pub detection_probability: f64,
+    /// Seed.
+    pub seed: u64,
 }
 
 impl ResolvedConfig {
@@ -358,6 +381,16 @@ impl ResolvedConfig {
             steps: scene.steps,
             until_goals: scene.until_goals,
             alerting: c.alerting.as_ref().map(AlerterSettings::of),
+            sensor: c.active_sensor().map(|s| SensorSettings {
+                position_sigma_m: s.position_sigma,
+                velocity_sigma_mps: s.velocity_sigma,
+                position_bias_m: s.position_bias,
+                velocity_bias_mps: s.velocity_bias,
+                latency_steps: s.latency_steps,
+                range_m: s.range.is_finite().then_some(s.range),
+                detection_probability: s.detection_probability,
+                seed: s.seed,
+            }),
         }
     }
 }

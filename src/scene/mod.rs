@@ -225,6 +225,39 @@ pub struct AlertingSpec {
     pub warning: Option<AlertLevelSpec>,
 }
 
+/// A sensor model as written: every field optional, the perfect sensor's
+/// value by default; each UAV draws its own noise and bias from `seed`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
+#[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
+#[serde(deny_unknown_fields)]
+pub struct SensorSpec {
+    /// σ of the white noise on each axis of a sensed position, m (default 0).
+    #[serde(default)]
+    pub position_sigma_m: Option<f64>,
+    /// σ of the white noise on each axis of a sensed velocity, m/s (default 0).
+    #[serde(default)]
+    pub velocity_sigma_mps: Option<f64>,
+    /// σ of each UAV's constant position bias, per axis, m (default 0).
+    #[serde(default)]
+    pub position_bias_m: Option<f64>,
+    /// σ of each UAV's constant velocity bias, per axis, m/s (default 0).
+    #[serde(default)]
+    pub velocity_bias_mps: Option<f64>,
+    /// Latency, s: a whole number of steps, at most 1 000 (default 0).
+    #[serde(default)]
+    pub latency_s: Option<f64>,
+    /// Detection range, m (default: the sensing range).
+    #[serde(default)]
+    pub range_m: Option<f64>,
+    /// Probability of seeing a body within range at a step, in (0, 1]
+    /// (default 1).
+    #[serde(default)]
+    pub detection_probability: Option<f64>,
+    /// The streams' seed (default 0).
+    #[serde(default)]
+    pub seed: Option<u64>,
+}
+
 /// One alert level's thresholds.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
@@ -458,6 +491,10 @@ pub struct SceneFile {
     /// DAIDALUS's DO-365 shape ([`crate::plan::Alerter`]'s default).
     #[serde(default)]
     pub alerting: Option<AlertingSpec>,
+    /// Imperfect sensing for every UAV (default none: perfect;
+    /// [`crate::sim::sensor::SensorModel`]).
+    #[serde(default)]
+    pub sensor: Option<SensorSpec>,
     /// UAVs.
     #[serde(default)]
     pub uavs: Vec<UavSpec>,

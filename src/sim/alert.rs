@@ -1,7 +1,8 @@
 //! The alert stage ([`SimConfig::alerting`]): every UAV's alert level
 //! against each body it senses and overall ([`Alert`]), from the state at
 //! the start of the step — what the guidance saw — with the pure
-//! [`crate::plan::Alerter`]. It reads and decides nothing the guidance
+//! [`crate::plan::Alerter`], through the same sensor model
+//! ([`SimConfig::sensor`]). It reads and decides nothing the guidance
 //! uses: a run with alerting on flies exactly as one without.
 
 use bevy_ecs::prelude::*;
@@ -25,6 +26,7 @@ struct Scratch {
 pub fn assess_alerts(
     physics: Res<Physics>,
     cfg: Res<SimConfig>,
+    clock: Res<super::SimClock>,
     mut q: Query<
         (
             Entity,
@@ -49,6 +51,7 @@ pub fn assess_alerts(
     };
     let (physics, cfg) = (&*physics, &*cfg);
     let plan_cfg = cfg.plan_config();
+    let (sensor, step) = (cfg.active_sensor(), clock.step);
     q.par_iter_mut().for_each_init(
         Scratch::default,
         |sc, (me, uav, flight, motion, nb, g, mut alert)| {
@@ -59,10 +62,22 @@ pub fn assess_alerts(
                 return;
             }
             sc.bodies.clear();
-            sc.bodies.extend(
-                nb.sensed(physics, me, motion.position, cfg.sensing_range)
-                    .copied(),
-            );
+            match sensor {
+                Some(s) => super::sensor::observe_sensed(
+                    s,
+                    nb,
+                    physics,
+                    me,
+                    motion.position,
+                    cfg.sensing_range,
+                    step,
+                    &mut sc.bodies,
+                ),
+                None => sc.bodies.extend(
+                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
+                        .copied(),
+                ),
+            }
             let state = UavState::new(
                 to_na(motion.position),
                 flight.speed,

@@ -145,7 +145,9 @@ pub fn guide_uavs(
     let step = clock.step;
     let epoch = physics.accel_epoch;
     let actuated = actuated.map(|a| a.0);
-    let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
+    // (a sensor's noise is beyond what the certificates bound)
+    let sensor = cfg.active_sensor();
+    let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh && sensor.is_none();
     let this_run = ticks.this_run();
     // one UAV: its components, and the tick its flight state last changed
     #[allow(clippy::too_many_arguments)]
@@ -169,10 +171,22 @@ pub fn guide_uavs(
             return;
         }
         if !schedule {
-            eval.extend(
-                nb.sensed(physics, me, motion.position, cfg.sensing_range)
-                    .copied(),
-            );
+            match sensor {
+                Some(s) => super::sensor::observe_sensed(
+                    s,
+                    nb,
+                    physics,
+                    me,
+                    motion.position,
+                    cfg.sensing_range,
+                    step,
+                    eval,
+                ),
+                None => eval.extend(
+                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
+                        .copied(),
+                ),
+            }
             guide_one(me, uav, flight, motion, eval, g, cfg);
             return;
         }

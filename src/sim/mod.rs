@@ -136,6 +136,7 @@ mod physics;
 #[cfg(feature = "app")]
 mod plugin;
 pub mod sense;
+pub mod sensor;
 #[allow(unsafe_code)]
 mod simd;
 #[cfg(feature = "transform")]
@@ -257,6 +258,11 @@ pub struct SimConfig {
     /// `None`: no alerting, the [`Alert`] components stay empty). It
     /// changes nothing the guidance decides.
     pub alerting: Option<crate::plan::Alerter>,
+    /// Imperfect sensing ([`sensor::SensorModel`]: noise, bias, latency,
+    /// detection range and probability, seeded per UAV) of what the
+    /// guidance and the alerting see; the verifier keeps the truth
+    /// (default `None`: perfect; a perfect model is the same).
+    pub sensor: Option<sensor::SensorModel>,
 }
 
 /// When rapier's collision pipeline runs ([`SimConfig::physics_step`]).
@@ -311,6 +317,7 @@ impl Default for SimConfig {
             escape: Some(crate::plan::EscapeGrid::default()),
             physics_step: PhysicsStep::EveryStep,
             alerting: None,
+            sensor: None,
         }
     }
 }
@@ -414,7 +421,15 @@ impl SimConfig {
         if let Some(a) = &self.alerting {
             a.validate()?;
         }
+        if let Some(s) = &self.sensor {
+            s.validate()?;
+        }
         Ok(())
+    }
+
+    /// The sensor model when it is not perfect.
+    pub fn active_sensor(&self) -> Option<&sensor::SensorModel> {
+        self.sensor.as_ref().filter(|s| !s.is_perfect())
     }
 
     /// The pure planning layer's settings.

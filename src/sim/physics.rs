@@ -36,6 +36,9 @@ pub struct Physics {
     /// BVH's leaves): kept up to date at creation, removal and writeback so
     /// that sensing touches neither the body nor the collider sets.
     pub(crate) table: Vec<Option<Neighbor>>,
+    /// Copies of `table` after the last writebacks, newest first, as many
+    /// as the sensor model's latency needs (empty without latency).
+    pub(crate) history: std::collections::VecDeque<Vec<Option<Neighbor>>>,
     /// Each table entry's position alone (NaN where there is no body): the
     /// BVH search reads a body's centre in 24 bytes instead of its 88-byte
     /// record.
@@ -67,6 +70,7 @@ impl Physics {
             world,
             handles: HashMap::new(),
             table: Vec::new(),
+            history: Default::default(),
             centres: Vec::new(),
             generation: 0,
             max_speed: 0.0,
@@ -654,6 +658,7 @@ pub(crate) fn refresh_for_sensing(
 /// next step.
 pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
+    cfg: Res<SimConfig>,
     q: Query<(&PhysicsHandle, &Motion, Option<&Guidance>)>,
 ) {
     let physics = &mut *physics;
@@ -681,6 +686,23 @@ pub(crate) fn write_back(
     physics.max_speed = max_speed2.sqrt();
     if jolt {
         physics.accel_epoch += 1;
+    }
+    // what a sensor with latency reads: the table after each writeback
+    let k = cfg.active_sensor().map_or(0, |s| s.latency_steps as usize);
+    if k == 0 {
+        physics.history.clear();
+    } else {
+        while physics.history.len() > k + 1 {
+            physics.history.pop_back();
+        }
+        let mut copy = if physics.history.len() > k {
+            physics.history.pop_back().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        copy.clear();
+        copy.extend_from_slice(&physics.table);
+        physics.history.push_front(copy);
     }
 }
 

@@ -248,6 +248,32 @@ pub struct BatchAggregate {
     pub goals_reached: u64,
     /// Per scene file: (file, runs, runs colliding).
     pub per_scene: Vec<(String, u64, u64)>,
+    /// Per combination of assignments (`--set` and `--vary` values, every
+    /// seed and scene together), in the order first run: e.g. the
+    /// collision rate and clearance against a sensor's noise level with
+    /// `--vary 'sensor.position_sigma_m=0|5|10'`.
+    pub per_setting: Vec<SettingAggregate>,
+}
+
+/// A batch's figures over the runs of one combination of assignments.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SettingAggregate {
+    /// The assignments, `;`-separated.
+    pub set: String,
+    /// Runs.
+    pub runs: u64,
+    /// Runs with at least one collision.
+    pub runs_colliding: u64,
+    /// Their fraction.
+    pub collision_rate: f64,
+    /// Its 95 % Wilson interval.
+    pub collision_rate_95: [f64; 2],
+    /// Collisions over these runs.
+    pub collisions: u64,
+    /// The least clearance of any of these runs, m.
+    pub closest_clearance_m: Option<f64>,
+    /// The median over these runs of each run's least clearance, m.
+    pub median_closest_clearance_m: Option<f64>,
 }
 
 /// The aggregate of `records`.
@@ -265,7 +291,41 @@ pub fn aggregate(records: &[BatchRecord]) -> BatchAggregate {
             None => per_scene.push((r.scene_file.clone(), 1, hit)),
         }
     }
+    let mut groups: Vec<(&str, Vec<&BatchRecord>)> = Vec::new();
+    for r in records {
+        match groups.iter_mut().find(|g| g.0 == r.set) {
+            Some(g) => g.1.push(r),
+            None => groups.push((&r.set, vec![r])),
+        }
+    }
+    let per_setting = groups
+        .into_iter()
+        .map(|(set, rs)| {
+            let n = rs.len() as u64;
+            let hit = rs.iter().filter(|r| r.collisions > 0).count() as u64;
+            let mut cl: Vec<f64> = rs.iter().filter_map(|r| r.closest_clearance_m).collect();
+            cl.sort_by(f64::total_cmp);
+            SettingAggregate {
+                set: set.to_string(),
+                runs: n,
+                runs_colliding: hit,
+                collision_rate: hit as f64 / n as f64,
+                collision_rate_95: super::wilson_interval(hit, n, 1.959_963_984_540_054),
+                collisions: rs.iter().map(|r| r.collisions as u64).sum(),
+                closest_clearance_m: cl.first().copied(),
+                median_closest_clearance_m: (!cl.is_empty()).then(|| {
+                    let m = cl.len() / 2;
+                    if cl.len() % 2 == 1 {
+                        cl[m]
+                    } else {
+                        0.5 * (cl[m - 1] + cl[m])
+                    }
+                }),
+            }
+        })
+        .collect();
     BatchAggregate {
+        per_setting,
         runs,
         runs_colliding: colliding,
         collision_rate: if runs > 0 {

@@ -154,6 +154,27 @@ fn write(out: &Path, meta: &BatchMeta, records: &[BatchRecord]) -> ExitCode {
     for (scene, runs, colliding) in &agg.per_scene {
         println!("{scene}: {runs} runs, {colliding} with a collision");
     }
+    // by setting, when more than one was run
+    let m = |c: Option<f64>| c.map_or("-".to_string(), |c| format!("{c:.3} m"));
+    if agg.per_setting.len() > 1 {
+        for s in &agg.per_setting {
+            println!(
+                "  {}: {} runs, {} colliding (rate {:.4}, 95 % {:.4}–{:.4}); clearance least {}, median {}",
+                if s.set.is_empty() {
+                    "(as written)"
+                } else {
+                    &s.set
+                },
+                s.runs,
+                s.runs_colliding,
+                s.collision_rate,
+                s.collision_rate_95[0],
+                s.collision_rate_95[1],
+                m(s.closest_clearance_m),
+                m(s.median_closest_clearance_m)
+            );
+        }
+    }
     println!(
         "{} runs, {} with a collision (rate {:.4}, 95 % {:.4}–{:.4}), closest clearance {}; wrote {}",
         agg.runs,

@@ -1,0 +1,317 @@
+//! Imperfect sensing ([`SimConfig::sensor`]): what each UAV's guidance and
+//! alerting see of the bodies around it, while the verifier keeps the
+//! truth. A [`SensorModel`] gives every UAV its own seeded stream:
+//!
+//! - a **detection range** (bodies farther, by true distance, are not seen)
+//!   and a **detection probability** per body and step;
+//! - **latency**: a body is seen as it was that many steps ago (from a
+//!   history of the sensing table; a body younger than that is seen as it
+//!   first was);
+//! - **noise**: each seen position and velocity gets an independent
+//!   Gaussian error per axis (σ), plus a **bias** per UAV, constant over
+//!   the run (each axis drawn once, Gaussian with its σ).
+//!
+//! Every draw is a hash of (seed, observer, body, step, channel): the same
+//! scene gives the same run whatever the thread count or the order UAVs
+//! are guided in. A model with all of these at their perfect values is no
+//! model ([`SensorModel::is_perfect`]): the run is the noiseless one, byte
+//! for byte. While a model is active the time-to-threat schedule is off
+//! (its certificates bound the true motion, not the noise), so every
+//! sensed body is read every step.
+
+use std::collections::VecDeque;
+
+use bevy_ecs::entity::Entity;
+use glam::DVec3;
+
+use super::components::{Neighbor, Neighbors};
+use super::{Physics, SimError};
+
+/// A sensor model: noise, bias, latency, range and missed detections.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorModel {
+    /// σ of the white noise on each axis of a sensed position, m.
+    pub position_sigma: f64,
+    /// σ of the white noise on each axis of a sensed velocity, m/s.
+    pub velocity_sigma: f64,
+    /// σ of each UAV's constant position bias, per axis, m.
+    pub position_bias: f64,
+    /// σ of each UAV's constant velocity bias, per axis, m/s.
+    pub velocity_bias: f64,
+    /// How old what a UAV sees is, in steps.
+    pub latency_steps: u32,
+    /// Detection range, m (bodies beyond it are not seen; infinite: the
+    /// sensing range alone).
+    pub range: f64,
+    /// The probability that a body within range is seen at a step.
+    pub detection_probability: f64,
+    /// The streams' seed.
+    pub seed: u64,
+}
+
+/// Latency beyond this many steps is refused (the history holds one copy
+/// of the sensing table per step of latency).
+pub const MAX_LATENCY_STEPS: u32 = 1_000;
+
+impl Default for SensorModel {
+    /// The perfect sensor.
+    fn default() -> Self {
+        SensorModel {
+            position_sigma: 0.0,
+            velocity_sigma: 0.0,
+            position_bias: 0.0,
+            velocity_bias: 0.0,
+            latency_steps: 0,
+            range: f64::INFINITY,
+            detection_probability: 1.0,
+            seed: 0,
+        }
+    }
+}
+
+impl SensorModel {
+    /// Sees every body as it is.
+    pub fn is_perfect(&self) -> bool {
+        self.position_sigma == 0.0
+            && self.velocity_sigma == 0.0
+            && self.position_bias == 0.0
+            && self.velocity_bias == 0.0
+            && self.latency_steps == 0
+            && self.range == f64::INFINITY
+            && self.detection_probability == 1.0
+    }
+
+    /// The model with its noise and biases times `level` (latency, range
+    /// and detection kept): the sweep's noise levels.
+    pub fn scaled(&self, level: f64) -> Self {
+        SensorModel {
+            position_sigma: self.position_sigma * level,
+            velocity_sigma: self.velocity_sigma * level,
+            position_bias: self.position_bias * level,
+            velocity_bias: self.velocity_bias * level,
+            ..*self
+        }
+    }
+
+    /// Checks every field.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let bad = |what, value: f64, expected| {
+            Err(SimError::Invalid {
+                what,
+                value,
+                expected,
+            })
+        };
+        for (what, v) in [
+            ("sensor.position_sigma", self.position_sigma),
+            ("sensor.velocity_sigma", self.velocity_sigma),
+            ("sensor.position_bias", self.position_bias),
+            ("sensor.velocity_bias", self.velocity_bias),
+        ] {
+            if !(v.is_finite() && (0.0..=super::limits::MAX_COORDINATE).contains(&v)) {
+                return bad(what, v, "finite and >= 0");
+            }
+        }
+        if self.latency_steps > MAX_LATENCY_STEPS {
+            return bad(
+                "sensor.latency_steps",
+                f64::from(self.latency_steps),
+                "at most 1000 steps",
+            );
+        }
+        if self.range.is_nan() || self.range <= 0.0 {
+            return bad("sensor.range", self.range, "> 0 m (may be infinite)");
+        }
+        let p = self.detection_probability;
+        if !(p > 0.0 && p <= 1.0) {
+            return bad("sensor.detection_probability", p, "in (0, 1]");
+        }
+        Ok(())
+    }
+
+    /// What `observer` (at `position`) sees of the body in sensing-table
+    /// slot `slot` at `step`, or `None` when it misses it.
+    fn observe(
+        &self,
+        observer: Entity,
+        position: DVec3,
+        slot: usize,
+        truth: &Neighbor,
+        history: &VecDeque<Vec<Option<Neighbor>>>,
+        step: u64,
+    ) -> Option<Neighbor> {
+        if (truth.position - position).length_squared() > self.range * self.range {
+            return None;
+        }
+        let (o, b) = (observer.to_bits(), truth.entity.to_bits());
+        if self.detection_probability < 1.0
+            && uniform(hash(self.seed, o, b, step, 0)) >= self.detection_probability
+        {
+            return None;
+        }
+        let mut seen = *truth;
+        if self.latency_steps > 0 {
+            // the newest copy at least `latency` steps old holding this
+            // body, else the oldest that does
+            let k = self.latency_steps as usize;
+            let old = history
+                .iter()
+                .skip(k)
+                .chain(history.iter().rev())
+                .filter_map(|t| t.get(slot).copied().flatten())
+                .find(|n| n.entity == truth.entity);
+            if let Some(n) = old {
+                seen.position = n.position;
+                seen.velocity = n.velocity;
+                seen.intent = n.intent;
+            }
+        }
+        let noise = |sigma: f64, channel: u64, key: (u64, u64)| -> DVec3 {
+            if sigma == 0.0 {
+                return DVec3::ZERO;
+            }
+            DVec3::new(
+                gaussian(hash(self.seed, o, key.0, key.1, channel)),
+                gaussian(hash(self.seed, o, key.0, key.1, channel + 1)),
+                gaussian(hash(self.seed, o, key.0, key.1, channel + 2)),
+            ) * sigma
+        };
+        // biases: the observer's own, the same for every body and step
+        const ONCE: (u64, u64) = (u64::MAX, u64::MAX);
+        seen.position +=
+            noise(self.position_bias, 10, ONCE) + noise(self.position_sigma, 1, (b, step));
+        seen.velocity +=
+            noise(self.velocity_bias, 20, ONCE) + noise(self.velocity_sigma, 4, (b, step));
+        Some(seen)
+    }
+}
+
+/// The bodies `me` senses (within `range` of `position` by true distance,
+/// as [`Neighbors::sensed`] selects them) as `model` makes it see them at
+/// `step`, into `out` (appended), in the same order.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn observe_sensed(
+    model: &SensorModel,
+    nb: &Neighbors,
+    physics: &Physics,
+    me: Entity,
+    position: DVec3,
+    range: f64,
+    step: u64,
+    out: &mut Vec<Neighbor>,
+) {
+    let r2 = range * range;
+    let mut take = |slot: usize, n: &Neighbor| {
+        if n.entity != me && (n.position - position).length_squared() <= r2 {
+            out.extend(model.observe(me, position, slot, n, &physics.history, step));
+        }
+    };
+    if nb.all_pairs {
+        for (slot, n) in physics.table.iter().enumerate() {
+            if let Some(n) = n {
+                take(slot, n);
+            }
+        }
+    } else {
+        for &leaf in &nb.leaves {
+            if let Some(n) = physics.sensed(leaf) {
+                take(leaf as usize, n);
+            }
+        }
+    }
+}
+
+/// SplitMix64's finaliser over the draw's key.
+fn hash(seed: u64, a: u64, b: u64, c: u64, d: u64) -> u64 {
+    let mut x = seed;
+    for v in [a, b, c, d] {
+        x = x.wrapping_add(0x9e37_79b9_7f4a_7c15) ^ v;
+        x = (x ^ (x >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        x ^= x >> 31;
+    }
+    x
+}
+
+/// A uniform draw in [0, 1) from 53 bits.
+fn uniform(h: u64) -> f64 {
+    (h >> 11) as f64 / (1u64 << 53) as f64
+}
+
+/// A standard normal draw (Box–Muller on two uniforms from one hash).
+fn gaussian(h: u64) -> f64 {
+    let u1 = ((h >> 32) as f64 + 0.5) / 4_294_967_296.0;
+    let u2 = ((h & 0xffff_ffff) as f64 + 0.5) / 4_294_967_296.0;
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn draws_are_standard_normal_and_uniform() {
+        let n = 200_000;
+        let (mut s, mut s2, mut s4) = (0.0, 0.0, 0.0);
+        let mut below = 0;
+        for k in 0..n {
+            let g = gaussian(hash(7, k, 1, 2, 3));
+            s += g;
+            s2 += g * g;
+            s4 += g * g * g * g;
+            below += usize::from(uniform(hash(7, k, 1, 2, 4)) < 0.3);
+        }
+        let nf = n as f64;
+        // standard errors: mean 1/√n, variance √(2/n), fourth moment √(96/n)
+        assert!((s / nf).abs() < 5.0 / nf.sqrt());
+        assert!((s2 / nf - 1.0).abs() < 5.0 * (2.0 / nf).sqrt());
+        assert!((s4 / nf - 3.0).abs() < 5.0 * (96.0 / nf).sqrt());
+        let p = below as f64 / nf;
+        assert!((p - 0.3).abs() < 5.0 * (0.21 / nf).sqrt(), "{p}");
+    }
+
+    #[test]
+    fn bad_models_are_named() {
+        assert!(SensorModel::default().is_perfect());
+        assert_eq!(SensorModel::default().validate(), Ok(()));
+        let named = |m: SensorModel| match m.validate() {
+            Err(SimError::Invalid { what, .. }) => what,
+            _ => "",
+        };
+        let d = SensorModel::default();
+        assert_eq!(
+            named(SensorModel {
+                position_sigma: -1.0,
+                ..d
+            }),
+            "sensor.position_sigma"
+        );
+        assert_eq!(
+            named(SensorModel {
+                velocity_bias: f64::NAN,
+                ..d
+            }),
+            "sensor.velocity_bias"
+        );
+        assert_eq!(
+            named(SensorModel {
+                detection_probability: 0.0,
+                ..d
+            }),
+            "sensor.detection_probability"
+        );
+        assert_eq!(named(SensorModel { range: 0.0, ..d }), "sensor.range");
+        assert_eq!(
+            named(SensorModel {
+                latency_steps: 5_000,
+                ..d
+            }),
+            "sensor.latency_steps"
+        );
+        let noisy = SensorModel {
+            position_sigma: 2.0,
+            ..d
+        };
+        assert!(!noisy.is_perfect() && noisy.scaled(0.0).is_perfect());
+    }
+}
