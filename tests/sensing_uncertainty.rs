@@ -2,7 +2,7 @@
 //! noiseless run byte for byte; noise changes what the guidance does but
 //! not the truth the verifier judges, the same whatever the thread count;
 //! latency changes nothing against a still obstacle (it is where it was)
-//! and does against a moving one; a UAV that detects nothing never
+//! and does against a moving one, unless dead-reckoned; a UAV that detects nothing never
 //! manoeuvres; `batch` reports collision rate and clearance per noise
 //! level; bad models exit 2 naming the field.
 
@@ -139,8 +139,9 @@ fn latency_matters_only_for_what_moves_and_the_blind_never_turn() {
         outcome(&a, &o0) == outcome(&b, &o1),
         "latency moved a still obstacle"
     );
-    // a moving obstacle seen 2 s late: another flight
-    let (m0, m1) = (tmp("m0"), tmp("m1"));
+    // a moving obstacle seen 2 s late: another flight (the crosser is
+    // 120 m farther on than seen)
+    let (m0, m1, m2) = (tmp("m0"), tmp("m1"), tmp("m2"));
     let c = run("scenes/moving_obstacle.ron", &[], "1", &m0);
     let d = run(
         "scenes/moving_obstacle.ron",
@@ -149,6 +150,36 @@ fn latency_matters_only_for_what_moves_and_the_blind_never_turn() {
         &m1,
     );
     assert!(outcome(&c, &m0).0 != outcome(&d, &m1).0);
+    // dead-reckoned over the latency, a constant-velocity crosser is seen
+    // where it is (to rounding): the flight is the no-latency one, within
+    // a micrometre at every row
+    let e = run(
+        "scenes/moving_obstacle.ron",
+        &["sensor=(latency_s: 2.0, compensate_latency: true)"],
+        "1",
+        &m2,
+    );
+    assert_eq!(
+        e["provenance"]["config"]["sensor"]["compensate_latency"],
+        true
+    );
+    let rows = |o: &Path| -> Vec<Vec<String>> {
+        std::fs::read_to_string(o.join("trajectories.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect()
+    };
+    let (r0, r2) = (rows(&m0), rows(&m2));
+    assert_eq!(r0.len(), r2.len());
+    for (x, y) in r0.iter().zip(&r2).skip(1) {
+        assert_eq!(x[..2], y[..2]);
+        for i in 2..5 {
+            let (a, b): (f64, f64) = (x[i].parse().unwrap(), y[i].parse().unwrap());
+            assert!((a - b).abs() < 1e-6, "{x:?} vs {y:?}");
+        }
+    }
+    assert_eq!(e["key"]["collisions"], c["key"]["collisions"]);
     // nothing detected (range 1 m, or almost never seen): no manoeuvre
     for (k, set) in [
         "sensor=(range_m: 1)",
@@ -166,7 +197,7 @@ fn latency_matters_only_for_what_moves_and_the_blind_never_turn() {
         );
         let _ = std::fs::remove_dir_all(o);
     }
-    for o in [o0, o1, m0, m1] {
+    for o in [o0, o1, m0, m1, m2] {
         let _ = std::fs::remove_dir_all(o);
     }
 }

@@ -354,6 +354,8 @@ pub struct SensorSettings {
     pub velocity_bias_mps: f64,
     /// Latency, steps.
     pub latency_steps: u32,
+    /// Whether what is seen late is dead-reckoned over the latency.
+    pub compensate_latency: bool,
     /// Detection range, m (`null`: unlimited).
     pub range_m: Option<f64>,
     /// Detection probability per body and step.
@@ -387,6 +389,7 @@ impl ResolvedConfig {
                 position_bias_m: s.position_bias,
                 velocity_bias_mps: s.velocity_bias,
                 latency_steps: s.latency_steps,
+                compensate_latency: s.compensate_latency,
                 range_m: s.range.is_finite().then_some(s.range),
                 detection_probability: s.detection_probability,
                 seed: s.seed,

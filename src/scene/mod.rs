@@ -246,6 +246,10 @@ pub struct SensorSpec {
     /// Latency, s: a whole number of steps, at most 1 000 (default 0).
     #[serde(default)]
     pub latency_s: Option<f64>,
+    /// Dead-reckon what is seen late over the latency, along the velocity
+    /// seen (default false: a body is seen where it was).
+    #[serde(default)]
+    pub compensate_latency: Option<bool>,
     /// Detection range, m (default: the sensing range).
     #[serde(default)]
     pub range_m: Option<f64>,

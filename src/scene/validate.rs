@@ -616,6 +616,7 @@ fn sensor(
         position_bias: non_negative("position_bias_m", spec.position_bias_m, 0.0)?,
         velocity_bias: non_negative("velocity_bias_mps", spec.velocity_bias_mps, 0.0)?,
         latency_steps: steps as u32,
+        compensate_latency: spec.compensate_latency.unwrap_or(false),
         range,
         detection_probability: p,
         seed: spec.seed.unwrap_or(0),

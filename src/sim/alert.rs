@@ -65,12 +65,15 @@ pub fn assess_alerts(
             match sensor {
                 Some(s) => super::sensor::observe_sensed(
                     s,
+                    &super::sensor::Observer {
+                        me,
+                        position: motion.position,
+                        step,
+                        dt: cfg.dt,
+                    },
                     nb,
                     physics,
-                    me,
-                    motion.position,
                     cfg.sensing_range,
-                    step,
                     &mut sc.bodies,
                 ),
                 None => sc.bodies.extend(

@@ -174,12 +174,15 @@ pub fn guide_uavs(
             match sensor {
                 Some(s) => super::sensor::observe_sensed(
                     s,
+                    &super::sensor::Observer {
+                        me,
+                        position: motion.position,
+                        step,
+                        dt: cfg.dt,
+                    },
                     nb,
                     physics,
-                    me,
-                    motion.position,
                     cfg.sensing_range,
-                    step,
                     eval,
                 ),
                 None => eval.extend(

@@ -6,7 +6,9 @@
 //!   and a **detection probability** per body and step;
 //! - **latency**: a body is seen as it was that many steps ago (from a
 //!   history of the sensing table; a body younger than that is seen as it
-//!   first was);
+//!   first was), or, with `compensate_latency`, moved on from there along
+//!   the velocity seen then for the latency (dead reckoning, as a tracker
+//!   would: exact for bodies on constant velocities);
 //! - **noise**: each seen position and velocity gets an independent
 //!   Gaussian error per axis (σ), plus a **bias** per UAV, constant over
 //!   the run (each axis drawn once, Gaussian with its σ).
@@ -40,6 +42,8 @@ pub struct SensorModel {
     pub velocity_bias: f64,
     /// How old what a UAV sees is, in steps.
     pub latency_steps: u32,
+    /// Dead-reckon what is seen late over the latency.
+    pub compensate_latency: bool,
     /// Detection range, m (bodies beyond it are not seen; infinite: the
     /// sensing range alone).
     pub range: f64,
@@ -62,6 +66,7 @@ impl Default for SensorModel {
             position_bias: 0.0,
             velocity_bias: 0.0,
             latency_steps: 0,
+            compensate_latency: false,
             range: f64::INFINITY,
             detection_probability: 1.0,
             seed: 0,
@@ -129,21 +134,20 @@ impl SensorModel {
         Ok(())
     }
 
-    /// What `observer` (at `position`) sees of the body in sensing-table
-    /// slot `slot` at `step`, or `None` when it misses it.
+    /// What `obs` sees of the body in sensing-table slot `slot` (`truth`
+    /// there now), or `None` when it misses it.
     fn observe(
         &self,
-        observer: Entity,
-        position: DVec3,
+        obs: &Observer,
         slot: usize,
         truth: &Neighbor,
         history: &VecDeque<Vec<Option<Neighbor>>>,
-        step: u64,
     ) -> Option<Neighbor> {
-        if (truth.position - position).length_squared() > self.range * self.range {
+        let step = obs.step;
+        if (truth.position - obs.position).length_squared() > self.range * self.range {
             return None;
         }
-        let (o, b) = (observer.to_bits(), truth.entity.to_bits());
+        let (o, b) = (obs.me.to_bits(), truth.entity.to_bits());
         if self.detection_probability < 1.0
             && uniform(hash(self.seed, o, b, step, 0)) >= self.detection_probability
         {
@@ -153,17 +157,22 @@ impl SensorModel {
         if self.latency_steps > 0 {
             // the newest copy at least `latency` steps old holding this
             // body, else the oldest that does
+            // (history[j] is the table j steps ago)
             let k = self.latency_steps as usize;
             let old = history
                 .iter()
+                .enumerate()
                 .skip(k)
-                .chain(history.iter().rev())
-                .filter_map(|t| t.get(slot).copied().flatten())
-                .find(|n| n.entity == truth.entity);
-            if let Some(n) = old {
-                seen.position = n.position;
-                seen.velocity = n.velocity;
-                seen.intent = n.intent;
+                .chain(history.iter().enumerate().rev())
+                .filter_map(|(j, t)| Some((j, t.get(slot).copied().flatten()?)))
+                .find(|(_, o)| o.entity == truth.entity);
+            if let Some((age, o)) = old {
+                seen.position = o.position;
+                seen.velocity = o.velocity;
+                seen.intent = o.intent;
+                if self.compensate_latency && age > 0 {
+                    seen.position += o.velocity * (age as f64 * obs.dt);
+                }
             }
         }
         let noise = |sigma: f64, channel: u64, key: (u64, u64)| -> DVec3 {
@@ -186,24 +195,33 @@ impl SensorModel {
     }
 }
 
-/// The bodies `me` senses (within `range` of `position` by true distance,
-/// as [`Neighbors::sensed`] selects them) as `model` makes it see them at
-/// `step`, into `out` (appended), in the same order.
-#[allow(clippy::too_many_arguments)]
+/// The UAV that senses, and when.
+pub(crate) struct Observer {
+    /// Its entity.
+    pub me: Entity,
+    /// Its centre, m.
+    pub position: DVec3,
+    /// The step.
+    pub step: u64,
+    /// The step's length, s.
+    pub dt: f64,
+}
+
+/// The bodies `obs` senses (within `range` of it by true distance, among
+/// its candidates `nb`, as [`Neighbors::sensed`] selects them) as `model`
+/// makes it see them, into `out` (appended), in the same order.
 pub(crate) fn observe_sensed(
     model: &SensorModel,
+    obs: &Observer,
     nb: &Neighbors,
     physics: &Physics,
-    me: Entity,
-    position: DVec3,
     range: f64,
-    step: u64,
     out: &mut Vec<Neighbor>,
 ) {
     let r2 = range * range;
     let mut take = |slot: usize, n: &Neighbor| {
-        if n.entity != me && (n.position - position).length_squared() <= r2 {
-            out.extend(model.observe(me, position, slot, n, &physics.history, step));
+        if n.entity != obs.me && (n.position - obs.position).length_squared() <= r2 {
+            out.extend(model.observe(obs, slot, n, &physics.history));
         }
     };
     if nb.all_pairs {
