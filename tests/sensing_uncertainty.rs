@@ -294,3 +294,93 @@ fn bad_sensor_models_exit_2_naming_the_field() {
         assert!(err.contains(says), "{set}: {err}");
     }
 }
+
+#[test]
+fn sweep_reports_each_noise_level_with_the_same_draws() {
+    let (out, plain) = (tmp("sweep"), tmp("sweep_plain"));
+    let sweep = |extra: &[&str], dir: &Path| {
+        Command::new(BIN)
+            .args([
+                "sweep",
+                "scenes/sweep_single.ron",
+                "--runs",
+                "24",
+                "--no-plots",
+                "--threads",
+                "2",
+                "--out",
+            ])
+            .arg(dir)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let o = sweep(
+        &[
+            "--set",
+            "sensor=(position_sigma_m: 30, velocity_sigma_mps: 3)",
+            "--noise-levels",
+            "0,1",
+        ],
+        &out,
+    );
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1));
+    let o = sweep(&[], &plain);
+    assert!(o.status.code() == Some(0) || o.status.code() == Some(1));
+    let n: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("noise.json")).unwrap()).unwrap();
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(plain.join("sweep.json")).unwrap()).unwrap();
+    let levels = n["levels"].as_array().unwrap();
+    assert_eq!(levels.len(), 2);
+    assert_eq!(levels[1]["position_sigma_m"], 30.0);
+    // level 0 is the noiseless sweep, run for run
+    let a = &p["aggregate"];
+    assert_eq!(levels[0]["collisions"], a["all"]["collisions"]);
+    assert_eq!(
+        levels[0]["min_clearance_fraction"],
+        a["min_clearance_fraction"]
+    );
+    assert_eq!(levels[0]["runs"], 24);
+    // level 1 is the scene as written: its sweep.json
+    let w: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
+    assert_eq!(
+        levels[1]["min_clearance_fraction"],
+        w["aggregate"]["min_clearance_fraction"]
+    );
+    assert_ne!(
+        levels[1]["min_clearance_fraction"],
+        levels[0]["min_clearance_fraction"]
+    );
+    for (extra, says) in [
+        (vec!["--noise-levels", "0,1"], "no `sensor` section"),
+        (
+            vec![
+                "--set",
+                "sensor=(position_sigma_m: 1)",
+                "--noise-levels",
+                "0,-1",
+            ],
+            "not a level",
+        ),
+        (
+            vec![
+                "--set",
+                "sensor=(position_sigma_m: 1)",
+                "--noise-levels",
+                "1",
+                "--shard",
+                "0/2",
+            ],
+            "not with --shard",
+        ),
+    ] {
+        let o = sweep(&extra, &tmp("sweep_bad"));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(out);
+    let _ = std::fs::remove_dir_all(plain);
+}

@@ -151,6 +151,18 @@ enum Command {
         /// Do not draw the histogram.
         #[arg(long)]
         no_plots: bool,
+        /// Also run the whole sweep at each of these multiples of the
+        /// scene's sensor noise and biases (`sensor` section; e.g.
+        /// `0,0.5,1,2`), the same draws at every level, and write
+        /// DIR/noise.json: collision rate with its 95 % interval and the
+        /// clearance quantiles per level. Level 0 is the noiseless sweep.
+        #[arg(long, value_name = "L1,L2,…")]
+        noise_levels: Option<String>,
+        /// Change a field of the scene before it is validated, PATH=VALUE
+        /// (repeatable, as `run --set`; e.g. `sensor=(position_sigma_m:
+        /// 20)`). Shards merge only with the same assignments.
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
     },
     /// A sweep over whole scenes: every scene file, for every generator
     /// seed of `--seeds` and every combination of `--vary` values, run to
@@ -292,7 +304,19 @@ fn main() -> ExitCode {
             out,
             threads,
             no_plots,
-        } => sweeps::sweep(scene, runs, seed, shard, out, threads, no_plots),
+            noise_levels,
+            set,
+        } => sweeps::sweep(sweeps::SweepArgs {
+            set,
+            path: scene,
+            runs,
+            seed,
+            shard,
+            out,
+            threads,
+            no_plots,
+            noise_levels,
+        }),
         Command::Batch {
             scenes,
             seeds,
@@ -845,14 +869,6 @@ struct RunOutputs {
     formats: pn_avoid::report::plots::Formats,
     /// replay.html and run.acmi.
     html: bool,
-}
-
-/// Loads a scene, or prints why not and gives exit code 2.
-fn load_scene(path: &std::path::Path) -> Result<pn_avoid::scene::Scene, ExitCode> {
-    pn_avoid::scene::load(path).map_err(|e| {
-        eprintln!("error: {e}");
-        ExitCode::from(2)
-    })
 }
 
 /// A progress bar over `len` `unit`s on standard error; indicatif draws

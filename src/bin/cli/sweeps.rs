@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::checks::{canonical, distinct_outputs, fingerprint, parallel_runs};
-use super::{load_scene, progress_bar, shard};
+use super::{progress_bar, shard};
 
 /// What `sweep.json` holds.
 #[derive(serde::Serialize, serde::Deserialize)]
@@ -84,25 +84,59 @@ fn write_sweep(
     }
 }
 
-pub fn sweep(
-    path: PathBuf,
-    runs: u64,
-    seed: u64,
-    shard: Option<String>,
-    out: PathBuf,
-    threads: Option<usize>,
-    no_plots: bool,
-) -> ExitCode {
-    let scene = match load_scene(&path) {
-        Ok(s) => s,
-        Err(code) => return code,
+/// `pn-avoid sweep`'s arguments.
+pub struct SweepArgs {
+    pub path: PathBuf,
+    pub runs: u64,
+    pub seed: u64,
+    pub shard: Option<String>,
+    pub out: PathBuf,
+    pub threads: Option<usize>,
+    pub no_plots: bool,
+    /// Multipliers of the scene's sensor noise and biases (`--noise-levels`).
+    pub noise_levels: Option<String>,
+    /// `--set` assignments.
+    pub set: Vec<String>,
+}
+
+pub fn sweep(args: SweepArgs) -> ExitCode {
+    let SweepArgs {
+        path,
+        runs,
+        seed,
+        shard,
+        out,
+        threads,
+        no_plots,
+        noise_levels,
+        set,
+    } = args;
+    let overrides = pn_avoid::scene::overrides::Overrides { seed: None, set };
+    let scene = match pn_avoid::scene::load_with(&path, &overrides) {
+        Ok(l) => l.scene,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::from(2);
+        }
     };
     let Some(spec) = scene.sweep.clone() else {
         eprintln!("error: {}: no `sweep` section", path.display());
         return ExitCode::from(2);
     };
+    // the assignments are part of what the sweep ran: shards with other
+    // ones do not merge
     let print = match fingerprint(&path) {
-        Ok(p) => p,
+        Ok(p) if overrides.set.is_empty() => p,
+        Ok(p) => {
+            let h = overrides
+                .set
+                .iter()
+                .flat_map(|s| s.bytes().chain([0]))
+                .fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+                    (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+                });
+            format!("{p}+{h:016x}")
+        }
         Err(c) => return c,
     };
     if let Err(c) = distinct_outputs(&[&path], &[out.join("sweep.json"), out.join("runs.csv")]) {
@@ -125,7 +159,66 @@ pub fn sweep(
         Ok(n) => n,
         Err(code) => return code,
     };
+    let levels = match noise_levels.as_deref().map(|t| parse_levels(t, &scene, k)) {
+        None => None,
+        Some(Ok(l)) => Some(l),
+        Some(Err(e)) => {
+            eprintln!("error: --noise-levels: {e}");
+            return ExitCode::from(2);
+        }
+    };
     let indices: Vec<u64> = pn_avoid::sweep::shard_indices(runs, i, k).collect();
+    if let Some((base, levels)) = &levels {
+        let mut rows = Vec::new();
+        for &level in levels {
+            let mut s = scene.clone();
+            s.config.sensor = Some(base.scaled(level));
+            let bar = progress_bar(indices.len() as u64, "runs");
+            let records = pn_avoid::sweep::run_many(&s, &spec, seed, &indices, threads, |d| {
+                bar.set_position(d)
+            });
+            bar.finish_and_clear();
+            let agg = pn_avoid::sweep::aggregate(&scene.name, seed, &records);
+            let q = |x: Option<f64>| x.map_or("-".to_string(), |v| format!("{v:.4}"));
+            println!(
+                "noise level {level}: position σ {} m, velocity σ {} m/s: {} runs, {} collisions \
+                 (rate {:.4}, 95 % {:.4}–{:.4}); clearance / R_p min {} p01 {} median {}",
+                base.position_sigma * level,
+                base.velocity_sigma * level,
+                agg.runs,
+                agg.all.collisions,
+                agg.collision_rate,
+                agg.collision_rate_95[0],
+                agg.collision_rate_95[1],
+                q(agg.min_clearance_fraction.min),
+                q(agg.min_clearance_fraction.p01),
+                q(agg.min_clearance_fraction.p50),
+            );
+            rows.push(serde_json::json!({
+                "level": level,
+                "position_sigma_m": base.position_sigma * level,
+                "velocity_sigma_mps": base.velocity_sigma * level,
+                "position_bias_m": base.position_bias * level,
+                "velocity_bias_mps": base.velocity_bias * level,
+                "runs": agg.runs,
+                "collisions": agg.all.collisions,
+                "collision_rate": agg.collision_rate,
+                "collision_rate_95": agg.collision_rate_95,
+                "min_clearance_fraction": agg.min_clearance_fraction,
+                "min_clearance_m": agg.min_clearance_m,
+            }));
+        }
+        let text = serde_json::to_string_pretty(&serde_json::json!({
+            "scene": scene.name, "seed": seed, "runs": runs, "levels": rows,
+        }))
+        .expect("serialises");
+        if let Err(e) =
+            std::fs::create_dir_all(&out).and_then(|_| std::fs::write(out.join("noise.json"), text))
+        {
+            eprintln!("error: cannot write to {}: {e}", out.display());
+            return ExitCode::from(2);
+        }
+    }
     let bar = progress_bar(indices.len() as u64, "runs");
     let records = pn_avoid::sweep::run_many(&scene, &spec, seed, &indices, threads, |d| {
         bar.set_position(d)
@@ -244,4 +337,33 @@ pub fn merge(shards: Vec<PathBuf>, out: PathBuf, no_plots: bool, allow_partial: 
         runs_missing: missing,
     };
     write_sweep(&out, &meta, &records, no_plots)
+}
+
+/// `--noise-levels L1,L2,…`: the scene's sensor model and the levels (each
+/// finite, ≥ 0, at most 1 000; at most 64 of them; not with shards).
+fn parse_levels(
+    text: &str,
+    scene: &pn_avoid::scene::Scene,
+    shards: u64,
+) -> Result<(pn_avoid::sim::sensor::SensorModel, Vec<f64>), String> {
+    let Some(base) = scene.config.sensor else {
+        return Err("the scene has no `sensor` section whose noise to scale".into());
+    };
+    if shards > 1 {
+        return Err("not with --shard (run each level's sweep on its own)".into());
+    }
+    let levels: Vec<f64> = text
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite() && (0.0..=1000.0).contains(v))
+                .ok_or_else(|| format!("{x:?} is not a level in [0, 1000]"))
+        })
+        .collect::<Result<_, _>>()?;
+    if levels.is_empty() || levels.len() > 64 {
+        return Err(format!("1 to 64 levels, got {}", levels.len()));
+    }
+    Ok((base, levels))
 }
