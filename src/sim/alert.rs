@@ -62,25 +62,19 @@ pub fn assess_alerts(
                 return;
             }
             sc.bodies.clear();
-            match sensor {
-                Some(s) => super::sensor::observe_sensed(
-                    s,
-                    &super::sensor::Observer {
-                        me,
-                        position: motion.position,
-                        step,
-                        dt: cfg.dt,
-                    },
-                    nb,
-                    physics,
-                    cfg.sensing_range,
-                    &mut sc.bodies,
-                ),
-                None => sc.bodies.extend(
-                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
-                        .copied(),
-                ),
-            }
+            super::sensor::sensed_bodies(
+                sensor,
+                &super::sensor::Observer {
+                    me,
+                    position: motion.position,
+                    step,
+                    dt: cfg.dt,
+                },
+                nb,
+                physics,
+                cfg.sensing_range,
+                &mut sc.bodies,
+            );
             let state = UavState::new(
                 to_na(motion.position),
                 flight.speed,

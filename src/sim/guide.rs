@@ -171,25 +171,19 @@ pub fn guide_uavs(
             return;
         }
         if !schedule {
-            match sensor {
-                Some(s) => super::sensor::observe_sensed(
-                    s,
-                    &super::sensor::Observer {
-                        me,
-                        position: motion.position,
-                        step,
-                        dt: cfg.dt,
-                    },
-                    nb,
-                    physics,
-                    cfg.sensing_range,
-                    eval,
-                ),
-                None => eval.extend(
-                    nb.sensed(physics, me, motion.position, cfg.sensing_range)
-                        .copied(),
-                ),
-            }
+            super::sensor::sensed_bodies(
+                sensor,
+                &super::sensor::Observer {
+                    me,
+                    position: motion.position,
+                    step,
+                    dt: cfg.dt,
+                },
+                nb,
+                physics,
+                cfg.sensing_range,
+                eval,
+            );
             guide_one(me, uav, flight, motion, eval, g, cfg);
             return;
         }

@@ -210,7 +210,7 @@ pub(crate) struct Observer {
 /// The bodies `obs` senses (within `range` of it by true distance, among
 /// its candidates `nb`, as [`Neighbors::sensed`] selects them) as `model`
 /// makes it see them, into `out` (appended), in the same order.
-pub(crate) fn observe_sensed(
+fn observe_sensed(
     model: &SensorModel,
     obs: &Observer,
     nb: &Neighbors,
@@ -236,6 +236,22 @@ pub(crate) fn observe_sensed(
                 take(leaf as usize, n);
             }
         }
+    }
+}
+
+/// The bodies `obs` senses within `range` into `out` (appended): through
+/// `model` when there is one, else as they are ([`Neighbors::sensed`]).
+pub(crate) fn sensed_bodies(
+    model: Option<&SensorModel>,
+    obs: &Observer,
+    nb: &Neighbors,
+    physics: &Physics,
+    range: f64,
+    out: &mut Vec<Neighbor>,
+) {
+    match model {
+        Some(m) => observe_sensed(m, obs, nb, physics, range, out),
+        None => out.extend(nb.sensed(physics, obs.me, obs.position, range).copied()),
     }
 }
 

@@ -227,9 +227,9 @@ pub fn merge(parts: Vec<Vec<BatchRecord>>) -> Result<Vec<BatchRecord>, String> {
     Ok(all)
 }
 
-/// A batch's figures over its runs.
+/// Collisions and clearance over some of a batch's runs.
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BatchAggregate {
+pub struct RunCounts {
     /// Runs.
     pub runs: u64,
     /// Runs with at least one collision.
@@ -238,10 +238,53 @@ pub struct BatchAggregate {
     pub collision_rate: f64,
     /// Its 95 % Wilson interval.
     pub collision_rate_95: [f64; 2],
-    /// Collisions over every run.
+    /// Collisions over these runs.
     pub collisions: u64,
-    /// The least clearance of any run, m.
+    /// The least clearance of any of these runs, m.
     pub closest_clearance_m: Option<f64>,
+    /// The median over these runs of each run's least clearance, m.
+    pub median_closest_clearance_m: Option<f64>,
+}
+
+impl RunCounts {
+    /// The counts over `records`.
+    pub fn of<'a>(records: impl IntoIterator<Item = &'a BatchRecord>) -> Self {
+        let (mut runs, mut colliding, mut collisions) = (0u64, 0u64, 0u64);
+        let mut cl: Vec<f64> = Vec::new();
+        for r in records {
+            runs += 1;
+            colliding += u64::from(r.collisions > 0);
+            collisions += r.collisions as u64;
+            cl.extend(r.closest_clearance_m);
+        }
+        cl.sort_by(f64::total_cmp);
+        let m = cl.len() / 2;
+        RunCounts {
+            runs,
+            runs_colliding: colliding,
+            collision_rate: if runs > 0 {
+                colliding as f64 / runs as f64
+            } else {
+                0.0
+            },
+            collision_rate_95: super::wilson_interval(colliding, runs, 1.959_963_984_540_054),
+            collisions,
+            closest_clearance_m: cl.first().copied(),
+            median_closest_clearance_m: match cl.len() {
+                0 => None,
+                n if n % 2 == 1 => Some(cl[m]),
+                _ => Some(0.5 * (cl[m - 1] + cl[m])),
+            },
+        }
+    }
+}
+
+/// A batch's figures over its runs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BatchAggregate {
+    /// Collisions and clearance over every run.
+    #[serde(flatten)]
+    pub all: RunCounts,
     /// Goals over every run, and how many were reached.
     pub goals: u64,
     /// Goals reached.
@@ -260,26 +303,13 @@ pub struct BatchAggregate {
 pub struct SettingAggregate {
     /// The assignments, `;`-separated.
     pub set: String,
-    /// Runs.
-    pub runs: u64,
-    /// Runs with at least one collision.
-    pub runs_colliding: u64,
-    /// Their fraction.
-    pub collision_rate: f64,
-    /// Its 95 % Wilson interval.
-    pub collision_rate_95: [f64; 2],
-    /// Collisions over these runs.
-    pub collisions: u64,
-    /// The least clearance of any of these runs, m.
-    pub closest_clearance_m: Option<f64>,
-    /// The median over these runs of each run's least clearance, m.
-    pub median_closest_clearance_m: Option<f64>,
+    /// Collisions and clearance over these runs.
+    #[serde(flatten)]
+    pub counts: RunCounts,
 }
 
 /// The aggregate of `records`.
 pub fn aggregate(records: &[BatchRecord]) -> BatchAggregate {
-    let runs = records.len() as u64;
-    let colliding = records.iter().filter(|r| r.collisions > 0).count() as u64;
     let mut per_scene: Vec<(String, u64, u64)> = Vec::new();
     for r in records {
         let hit = u64::from(r.collisions > 0);
@@ -298,50 +328,18 @@ pub fn aggregate(records: &[BatchRecord]) -> BatchAggregate {
             None => groups.push((&r.set, vec![r])),
         }
     }
-    let per_setting = groups
-        .into_iter()
-        .map(|(set, rs)| {
-            let n = rs.len() as u64;
-            let hit = rs.iter().filter(|r| r.collisions > 0).count() as u64;
-            let mut cl: Vec<f64> = rs.iter().filter_map(|r| r.closest_clearance_m).collect();
-            cl.sort_by(f64::total_cmp);
-            SettingAggregate {
-                set: set.to_string(),
-                runs: n,
-                runs_colliding: hit,
-                collision_rate: hit as f64 / n as f64,
-                collision_rate_95: super::wilson_interval(hit, n, 1.959_963_984_540_054),
-                collisions: rs.iter().map(|r| r.collisions as u64).sum(),
-                closest_clearance_m: cl.first().copied(),
-                median_closest_clearance_m: (!cl.is_empty()).then(|| {
-                    let m = cl.len() / 2;
-                    if cl.len() % 2 == 1 {
-                        cl[m]
-                    } else {
-                        0.5 * (cl[m - 1] + cl[m])
-                    }
-                }),
-            }
-        })
-        .collect();
     BatchAggregate {
-        per_setting,
-        runs,
-        runs_colliding: colliding,
-        collision_rate: if runs > 0 {
-            colliding as f64 / runs as f64
-        } else {
-            0.0
-        },
-        collision_rate_95: super::wilson_interval(colliding, runs, 1.959_963_984_540_054),
-        collisions: records.iter().map(|r| r.collisions as u64).sum(),
-        closest_clearance_m: records
-            .iter()
-            .filter_map(|r| r.closest_clearance_m)
-            .min_by(f64::total_cmp),
+        all: RunCounts::of(records),
         goals: records.iter().map(|r| r.goals as u64).sum(),
         goals_reached: records.iter().map(|r| r.goals_reached as u64).sum(),
         per_scene,
+        per_setting: groups
+            .into_iter()
+            .map(|(set, rs)| SettingAggregate {
+                set: set.to_string(),
+                counts: RunCounts::of(rs),
+            })
+            .collect(),
     }
 }
 

@@ -165,28 +165,29 @@ fn write(out: &Path, meta: &BatchMeta, records: &[BatchRecord]) -> ExitCode {
                 } else {
                     &s.set
                 },
-                s.runs,
-                s.runs_colliding,
-                s.collision_rate,
-                s.collision_rate_95[0],
-                s.collision_rate_95[1],
-                m(s.closest_clearance_m),
-                m(s.median_closest_clearance_m)
+                s.counts.runs,
+                s.counts.runs_colliding,
+                s.counts.collision_rate,
+                s.counts.collision_rate_95[0],
+                s.counts.collision_rate_95[1],
+                m(s.counts.closest_clearance_m),
+                m(s.counts.median_closest_clearance_m)
             );
         }
     }
     println!(
         "{} runs, {} with a collision (rate {:.4}, 95 % {:.4}–{:.4}), closest clearance {}; wrote {}",
-        agg.runs,
-        agg.runs_colliding,
-        agg.collision_rate,
-        agg.collision_rate_95[0],
-        agg.collision_rate_95[1],
-        agg.closest_clearance_m
+        agg.all.runs,
+        agg.all.runs_colliding,
+        agg.all.collision_rate,
+        agg.all.collision_rate_95[0],
+        agg.all.collision_rate_95[1],
+        agg.all
+            .closest_clearance_m
             .map_or("-".to_string(), |c| format!("{c:.3} m")),
         out.display()
     );
-    if agg.runs_colliding > 0 {
+    if agg.all.runs_colliding > 0 {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS
