@@ -384,3 +384,79 @@ fn sweep_reports_each_noise_level_with_the_same_draws() {
     let _ = std::fs::remove_dir_all(out);
     let _ = std::fs::remove_dir_all(plain);
 }
+
+#[test]
+fn a_uav_s_own_sensor_overrides_the_scene_s() {
+    let d: Vec<PathBuf> = (0..6).map(|k| tmp(&format!("own{k}"))).collect();
+    // the one UAV's own model is the scene-wide one
+    let a = run(
+        "scenes/moving_obstacle.ron",
+        &["sensor=(latency_s: 2.0)"],
+        "1",
+        &d[0],
+    );
+    let b = run(
+        "scenes/moving_obstacle.ron",
+        &["uavs.uav.sensor=(latency_s: 2.0)"],
+        "1",
+        &d[1],
+    );
+    assert!(outcome(&a, &d[0]).0 == outcome(&b, &d[1]).0);
+    // a perfect own model in a noisy scene senses perfectly
+    let plain = run("scenes/moving_obstacle.ron", &[], "1", &d[2]);
+    let c = run(
+        "scenes/moving_obstacle.ron",
+        &[
+            "sensor=(position_sigma_m: 50, latency_s: 2.0)",
+            "uavs.uav.sensor=()",
+        ],
+        "1",
+        &d[3],
+    );
+    assert!(outcome(&plain, &d[2]).0 == outcome(&c, &d[3]).0);
+    // three UAVs meeting at one point (intruder.ron): "east" blind, the
+    // others not — east never manoeuvres, "south" still does
+    let e = run("scenes/intruder.ron", &[], "1", &d[4]);
+    let f = run(
+        "scenes/intruder.ron",
+        &["uavs.east.sensor=(range_m: 1)"],
+        "1",
+        &d[5],
+    );
+    let maneuvers = |s: &serde_json::Value, name: &str| {
+        s["uavs"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|u| u["name"] == name)
+            .unwrap()["maneuvers"]
+            .as_array()
+            .unwrap()
+            .len()
+    };
+    assert!(maneuvers(&e, "east") > 0 && maneuvers(&e, "south") > 0);
+    assert_eq!(maneuvers(&f, "east"), 0);
+    assert!(maneuvers(&f, "south") > 0);
+    // a bad own model is refused naming the UAV and the field
+    let o = Command::new(BIN)
+        .args([
+            "run",
+            "scenes/intruder.ron",
+            "--no-plots",
+            "--set",
+            "uavs.east.sensor=(detection_probability: 2)",
+            "--out",
+        ])
+        .arg(tmp("own_bad"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("east") && err.contains("detection_probability"),
+        "{err}"
+    );
+    for x in d {
+        let _ = std::fs::remove_dir_all(x);
+    }
+}

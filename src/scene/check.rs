@@ -16,6 +16,8 @@ pub(super) struct UavDefaults {
     pub gain: Option<GainSpec>,
     /// Maximum overload, g.
     pub overload: f64,
+    /// The time step, s (a sensor's latency is whole steps of it).
+    pub dt: f64,
 }
 
 /// The checks, for the file `path`.
@@ -248,6 +250,11 @@ impl Check<'_> {
         }
         if !u.avoids {
             uav = uav.without_avoidance();
+        }
+        if let Some(s) = &u.sensor {
+            let model = super::validate::sensor(s, defaults.dt)
+                .map_err(|(field, m)| self.bad(&u.name, field, format!("sensor: {m}")))?;
+            uav = uav.with_sensor(model);
         }
         let flight = Flight {
             speed,

@@ -307,6 +307,10 @@ pub struct UavSpec {
     /// through everything; the others still see and avoid it.
     #[serde(default = "yes")]
     pub avoids: bool,
+    /// Its own sensor model, over the scene's `sensor` (default: the
+    /// scene's; `sensor: ()` senses perfectly in a noisy scene).
+    #[serde(default)]
+    pub sensor: Option<SensorSpec>,
 }
 
 fn yes() -> bool {

@@ -502,6 +502,7 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
         None => crate::sim::limits::DEFAULT_MAX_OVERLOAD_G,
     };
     let defaults = UavDefaults {
+        dt,
         gain: g.gain,
         overload: default_overload,
     };
@@ -567,7 +568,7 @@ fn alerter(spec: &super::AlertingSpec) -> Result<crate::plan::Alerter, (&'static
 
 /// The `sensor` section in SI, checked: the field as written and why, on
 /// error.
-fn sensor(
+pub(super) fn sensor(
     spec: &super::SensorSpec,
     dt: f64,
 ) -> Result<crate::sim::sensor::SensorModel, (&'static str, String)> {

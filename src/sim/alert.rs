@@ -51,7 +51,7 @@ pub fn assess_alerts(
     };
     let (physics, cfg) = (&*physics, &*cfg);
     let plan_cfg = cfg.plan_config();
-    let (sensor, step) = (cfg.active_sensor(), clock.step);
+    let step = clock.step;
     q.par_iter_mut().for_each_init(
         Scratch::default,
         |sc, (me, uav, flight, motion, nb, g, mut alert)| {
@@ -63,7 +63,7 @@ pub fn assess_alerts(
             }
             sc.bodies.clear();
             super::sensor::sensed_bodies(
-                sensor,
+                cfg.sensor_of(uav),
                 &super::sensor::Observer {
                     me,
                     position: motion.position,

@@ -29,6 +29,9 @@ pub struct Uav {
     /// to its goal (or straight on) through everything: a non-cooperative
     /// intruder, or a baseline.
     pub avoids: bool,
+    /// Its own sensor model, instead of [`super::SimConfig::sensor`]
+    /// (default `None`: the scene's; a perfect one senses perfectly).
+    pub sensor: Option<Box<super::sensor::SensorModel>>,
 }
 
 /// The defaults: a point UAV (radius 0 m) with the paper's maximum overload
@@ -44,6 +47,7 @@ impl Default for Uav {
             min_speed: super::limits::MIN_UAV_SPEED,
             max_speed: f64::INFINITY,
             avoids: true,
+            sensor: None,
         }
     }
 }
@@ -95,6 +99,12 @@ impl Uav {
     pub fn with_speed_limits(mut self, min_speed: f64, max_speed: f64) -> Self {
         self.min_speed = min_speed;
         self.max_speed = max_speed;
+        self
+    }
+
+    /// With its own sensor model (over the scene's).
+    pub fn with_sensor(mut self, sensor: super::sensor::SensorModel) -> Self {
+        self.sensor = Some(Box::new(sensor));
         self
     }
 }

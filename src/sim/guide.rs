@@ -145,9 +145,7 @@ pub fn guide_uavs(
     let step = clock.step;
     let epoch = physics.accel_epoch;
     let actuated = actuated.map(|a| a.0);
-    // (a sensor's noise is beyond what the certificates bound)
-    let sensor = cfg.active_sensor();
-    let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh && sensor.is_none();
+    let schedule = cfg.schedule_threats && cfg.sensing == super::Sensing::Bvh;
     let this_run = ticks.this_run();
     // one UAV: its components, and the tick its flight state last changed
     #[allow(clippy::too_many_arguments)]
@@ -170,7 +168,9 @@ pub fn guide_uavs(
             guide_one(me, uav, flight, motion, eval, g, cfg);
             return;
         }
-        if !schedule {
+        // (a sensor's noise is beyond what the certificates bound)
+        let sensor = cfg.sensor_of(uav);
+        if !schedule || sensor.is_some() {
             super::sensor::sensed_bodies(
                 sensor,
                 &super::sensor::Observer {

@@ -427,9 +427,18 @@ impl SimConfig {
         Ok(())
     }
 
-    /// The sensor model when it is not perfect.
+    /// The scene's sensor model when it is not perfect.
     pub fn active_sensor(&self) -> Option<&sensor::SensorModel> {
         self.sensor.as_ref().filter(|s| !s.is_perfect())
+    }
+
+    /// The sensor model `uav` senses through, when it is not perfect: its
+    /// own ([`Uav::sensor`]) or the scene's.
+    pub fn sensor_of<'a>(&'a self, uav: &'a Uav) -> Option<&'a sensor::SensorModel> {
+        match &uav.sensor {
+            Some(own) => Some(&**own).filter(|s| !s.is_perfect()),
+            None => self.active_sensor(),
+        }
     }
 
     /// The pure planning layer's settings.

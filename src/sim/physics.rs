@@ -262,6 +262,9 @@ pub(super) fn validate_uav(
         "in [0.001, 10000] m/s",
     )?;
     super::check("UAV heading", f.heading, true, "finite")?;
+    if let Some(s) = &uav.sensor {
+        s.validate()?;
+    }
     super::check(
         "UAV flight-path angle",
         f.flight_path,
@@ -659,7 +662,7 @@ pub(crate) fn refresh_for_sensing(
 pub(crate) fn write_back(
     mut physics: ResMut<Physics>,
     cfg: Res<SimConfig>,
-    q: Query<(&PhysicsHandle, &Motion, Option<&Guidance>)>,
+    q: Query<(&PhysicsHandle, &Motion, Option<&Guidance>, Option<&Uav>)>,
 ) {
     let physics = &mut *physics;
     let mut max_speed2 = 0.0f64;
@@ -667,7 +670,12 @@ pub(crate) fn write_back(
     // far below what the certificates keep)
     let max_dv = physics.accel_bound * physics.world.integration_parameters.dt * (1.0 - 1e-9);
     let mut jolt = false;
-    for (h, m, g) in &q {
+    // the longest latency any UAV senses with
+    let mut latency = cfg.active_sensor().map_or(0, |s| s.latency_steps as usize);
+    for (h, m, g, u) in &q {
+        if let Some(s) = u.and_then(|u| cfg.sensor_of(u)) {
+            latency = latency.max(s.latency_steps as usize);
+        }
         let slot = Physics::slot(h.collider);
         if let Some(n) = physics.table[slot].as_mut() {
             n.position = m.position;
@@ -688,7 +696,7 @@ pub(crate) fn write_back(
         physics.accel_epoch += 1;
     }
     // what a sensor with latency reads: the table after each writeback
-    let k = cfg.active_sensor().map_or(0, |s| s.latency_steps as usize);
+    let k = latency;
     if k == 0 {
         physics.history.clear();
     } else {
