@@ -67,6 +67,40 @@
 //! assert!(world.resource::<SimLog>().events.is_empty());
 //! ```
 //!
+//! Alert levels (DAIDALUS's three, [`crate::plan::Alerter`]) are each
+//! UAV's [`Alert`] component once [`SimConfig::alerting`] is set; a
+//! [`sensor::SensorModel`] ([`SimConfig::sensor`], or a UAV's own,
+//! [`Uav::with_sensor`]) makes the guidance and the alerts see a noisy,
+//! late or incomplete picture while the verifier keeps the truth.
+//!
+//! ```
+//! use bevy_ecs::prelude::*;
+//! use glam::DVec3;
+//! use pn_avoid::plan::{AlertLevel, Alerter};
+//! use pn_avoid::sim::*;
+//!
+//! let mut world = World::new();
+//! let mut schedule = Schedule::default();
+//! let cfg = SimConfig { dt: 0.05, alerting: Some(Alerter::default()), ..Default::default() };
+//! install(&mut world, &mut schedule, cfg).unwrap();
+//! let uav = world
+//!     .spawn(UavBundle::new(
+//!         Uav::default().with_radius(5.0),
+//!         DVec3::ZERO,
+//!         Flight { speed: 100.0, heading: 0.0, flight_path: 0.0 },
+//!     ))
+//!     .id();
+//! // head-on, 2 km ahead: R_p = (100 + 5)(1 + 0.005) = 105.525 m is
+//! // entered after (2 000 − 105.525)/100 = 18.94 s, within
+//! // the warning level's 25 s
+//! world.spawn(ObstacleBundle::new(Obstacle::still(100.0), DVec3::new(2_000.0, 0.0, 0.0)));
+//! schedule.run(&mut world);
+//! let alert = world.get::<Alert>(uav).unwrap();
+//! assert_eq!(alert.level, AlertLevel::Warning);
+//! let expected = (2_000.0 - 105.0 * 1.005) / 100.0;
+//! assert!((alert.against[0].time_to_loss - expected).abs() < 1e-9);
+//! ```
+//!
 //! In a `bevy_app` app, `PnAvoidPlugin` (feature `app`) adds the same
 //! systems to the app's `FixedUpdate` and ties `Time<Fixed>` to the step
 //! (module `plugin`).
@@ -87,7 +121,8 @@
 //!    [`Neighbors::sensed`]), threat evaluation and schedule, the cone
 //!    check and the PN command ([`guide`]); the decisions beyond the
 //!    paper's law (plan search, holding, pair sides, gain) are the pure
-//!    functions of [`crate::plan`].
+//!    functions of [`crate::plan`]. Then, with alerting on, each UAV's
+//!    [`Alert`] from the same state (`sim::alert`).
 //! 4. `Actuate`: the commanded rates integrate each UAV's [`Flight`] over dt
 //!    (speed clamped to its limits), and its body moves by the mean of the
 //!    old and new velocity times dt — the trapezoidal step of
