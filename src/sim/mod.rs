@@ -652,7 +652,7 @@ impl Default for Verification {
 impl Verification {
     /// Every encounter so far, ordered by (uav, other), with its bodies as
     /// entities. A body spawned by [`crate::scene::Scene::spawn`] carries
-    /// its scene name as a bevy [`Name`](bevy_ecs::name::Name).
+    /// its scene name as a bevy [`bevy_ecs::name::Name`].
     pub fn encounters(&self) -> Vec<Encounter> {
         self.verifier
             .records()

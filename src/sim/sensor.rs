@@ -1,4 +1,4 @@
-//! Imperfect sensing ([`SimConfig::sensor`]): what each UAV's guidance and
+//! Imperfect sensing ([`super::SimConfig::sensor`]): what each UAV's guidance and
 //! alerting see of the bodies around it, while the verifier keeps the
 //! truth. A [`SensorModel`] gives every UAV its own seeded stream:
 //!
