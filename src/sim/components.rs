@@ -433,14 +433,36 @@ impl Neighbors {
         position: DVec3,
         range: f64,
     ) -> impl Iterator<Item = &'a Neighbor> + 'a {
+        self.sensed_slots(physics, me, position, range)
+            .map(|(_, n)| n)
+    }
+
+    /// [`Self::sensed`], each body with its slot in the sensing table
+    /// (what a sensor's latency looks up in the table's history).
+    pub(crate) fn sensed_slots<'a>(
+        &'a self,
+        physics: &'a super::Physics,
+        me: Entity,
+        position: DVec3,
+        range: f64,
+    ) -> impl Iterator<Item = (usize, &'a Neighbor)> + 'a {
         let r2 = range * range;
-        let all = self.all_pairs.then(|| physics.table.iter().flatten());
-        let some =
-            (!self.all_pairs).then(|| self.leaves.iter().filter_map(|&leaf| physics.sensed(leaf)));
+        let all = self.all_pairs.then(|| {
+            physics
+                .table
+                .iter()
+                .enumerate()
+                .filter_map(|(slot, n)| Some((slot, n.as_ref()?)))
+        });
+        let some = (!self.all_pairs).then(|| {
+            self.leaves
+                .iter()
+                .filter_map(|&leaf| Some((leaf as usize, physics.sensed(leaf)?)))
+        });
         all.into_iter()
             .flatten()
             .chain(some.into_iter().flatten())
-            .filter(move |n| n.entity != me && (n.position - position).length_squared() <= r2)
+            .filter(move |(_, n)| n.entity != me && (n.position - position).length_squared() <= r2)
     }
 
     /// A new query is due at `step`: bodies were inserted since the last

@@ -218,25 +218,10 @@ fn observe_sensed(
     range: f64,
     out: &mut Vec<Neighbor>,
 ) {
-    let r2 = range * range;
-    let mut take = |slot: usize, n: &Neighbor| {
-        if n.entity != obs.me && (n.position - obs.position).length_squared() <= r2 {
-            out.extend(model.observe(obs, slot, n, &physics.history));
-        }
-    };
-    if nb.all_pairs {
-        for (slot, n) in physics.table.iter().enumerate() {
-            if let Some(n) = n {
-                take(slot, n);
-            }
-        }
-    } else {
-        for &leaf in &nb.leaves {
-            if let Some(n) = physics.sensed(leaf) {
-                take(leaf as usize, n);
-            }
-        }
-    }
+    out.extend(
+        nb.sensed_slots(physics, obs.me, obs.position, range)
+            .filter_map(|(slot, n)| model.observe(obs, slot, n, &physics.history)),
+    );
 }
 
 /// The bodies `obs` senses within `range` into `out` (appended): through
