@@ -273,3 +273,45 @@ pub fn spawn_scene(kind: Kind, n: usize, world: &mut World) {
         }
     }
 }
+
+/// The bands benchmark's encounter: a UAV at 50 m/s (heading 0.3 rad,
+/// flight-path 0.05 rad, radius 5 m) and 20 moving bodies spread around it
+/// by the golden angle, 300–1 915 m away, radius 20 m, every other one a
+/// UAV; the planning config (margin 0.5 %, horizon 60 s).
+pub fn bands_encounter() -> (
+    pn_avoid::plan::Own,
+    Vec<pn_avoid::plan::PlainBody>,
+    pn_avoid::plan::PlanConfig,
+) {
+    use nalgebra::Vector3;
+    use pn_avoid::guidance::{OverloadLimit, UavState};
+    let state = UavState::new(Vector3::zeros(), 50.0, 0.3, 0.05);
+    let own = pn_avoid::plan::Own {
+        id: 0,
+        state,
+        velocity: state.velocity(),
+        radius: 5.0,
+        limit: OverloadLimit::new(3.0),
+        maneuver: None,
+    };
+    let bodies = (0..20)
+        .map(|i| {
+            let a = i as f64 * 2.399_963; // golden angle: spread around
+            let d = 300.0 + 85.0 * i as f64;
+            pn_avoid::plan::PlainBody {
+                id: i + 1,
+                position: Vector3::new(d * a.cos(), d * a.sin(), 40.0 * (a * 3.0).sin()),
+                velocity: Vector3::new(-30.0 * a.cos(), 20.0 * (2.0 * a).sin(), 0.0),
+                radius: 20.0,
+                is_uav: i % 2 == 0,
+                intent: None,
+            }
+        })
+        .collect();
+    let cfg = pn_avoid::plan::PlanConfig {
+        margin: 0.005,
+        horizon: 60.0,
+        convergence_tolerance: 1e-3,
+    };
+    (own, bodies, cfg)
+}

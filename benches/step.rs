@@ -86,33 +86,7 @@ fn guidance_maths(c: &mut Criterion) {
     });
     // guidance bands (heading, flight-path angle, speed) against 20 moving
     // bodies around the UAV, within 2 km (fixed positions and velocities)
-    let own = pn_avoid::plan::Own {
-        id: 0,
-        state: UavState::new(Vector3::zeros(), 50.0, 0.3, 0.05),
-        velocity: UavState::new(Vector3::zeros(), 50.0, 0.3, 0.05).velocity(),
-        radius: 5.0,
-        limit: OverloadLimit::new(3.0),
-        maneuver: None,
-    };
-    let bodies: Vec<pn_avoid::plan::PlainBody> = (0..20)
-        .map(|i| {
-            let a = i as f64 * 2.399_963; // golden angle: spread around
-            let d = 300.0 + 85.0 * i as f64;
-            pn_avoid::plan::PlainBody {
-                id: i + 1,
-                position: Vector3::new(d * a.cos(), d * a.sin(), 40.0 * (a * 3.0).sin()),
-                velocity: Vector3::new(-30.0 * a.cos(), 20.0 * (2.0 * a).sin(), 0.0),
-                radius: 20.0,
-                is_uav: i % 2 == 0,
-                intent: None,
-            }
-        })
-        .collect();
-    let cfg = pn_avoid::plan::PlanConfig {
-        margin: 0.005,
-        horizon: 60.0,
-        convergence_tolerance: 1e-3,
-    };
+    let (own, bodies, cfg) = common::bands_encounter();
     g.bench_function("bands_20_bodies", |b| {
         b.iter(|| pn_avoid::plan::bands(black_box(&own), black_box(&bodies), &cfg, 10.0, 100.0))
     });

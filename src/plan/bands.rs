@@ -20,11 +20,19 @@
 //! `v(α) = c₀ + e₁ cos α + e₂ sin α`, each atom is a trigonometric
 //! polynomial of degree 2 in α, so the conflict set's edges are among the
 //! roots of four such polynomials per body: a quartic in `tan(α/2)` each,
-//! solved by the eigenvalues of its companion matrix and polished by
-//! Newton's method. Along the speed line each atom is a quadratic in the
-//! speed. Between two consecutive edges the verdict is constant: one test
-//! at the midpoint labels the interval. No stepping: the bands are exact
-//! to the roots' rounding (tested against dense sampling).
+//! whose real roots are isolated ([`poly_roots`]: the critical points, in
+//! closed form, split the line into monotone pieces, each root then found
+//! by bracketed Newton steps). Along the speed line each atom is a
+//! quadratic in the speed. Between two consecutive edges the verdict is
+//! constant: one test at the midpoint labels the interval. No stepping:
+//! the bands are exact to the roots' rounding (tested against dense
+//! sampling).
+//!
+//! Two bounds on |w| over a circle skip work without changing a verdict:
+//! a body farther than `|w|max · T` beyond R_p cannot be reached within
+//! the horizon by any velocity on it (no edges), and where every
+//! `|w| ≥ √c / T` the horizon cannot bind (no horizon edges; the
+//! argument is where the shortcut is taken).
 
 use nalgebra::Vector3;
 
@@ -112,17 +120,17 @@ pub fn speed_bands<B: Body>(
 ) -> Vec<Band> {
     let d = own.state.velocity().normalize();
     let velocity = |s: f64| d * s;
-    let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
+    let mut edges = Edges::with_capacity(bodies.len());
     for body in bodies {
         let (l, u, c, h) = terms(own, body, cfg);
         // w = σ d − u: b and |w|² as polynomials in σ (low to high)
         let b = [-l.dot(&u), l.dot(&d)];
         let w2 = [u.norm_squared(), -2.0 * d.dot(&u), 1.0];
         let b2 = [b[0] * b[0], 2.0 * b[0] * b[1], b[1] * b[1]];
-        let mut e = quadratic_roots(&[b2[0] - c * w2[0], b2[1] - c * w2[1], b2[2] - c * w2[2]])
-            .as_slice()
-            .to_vec();
-        e.extend_from_slice(
+        edges.extend(
+            quadratic_roots(&[b2[0] - c * w2[0], b2[1] - c * w2[1], b2[2] - c * w2[2]]).as_slice(),
+        );
+        edges.extend(
             quadratic_roots(&[
                 -c + 2.0 * h * b[0] - h * h * w2[0],
                 2.0 * h * b[1] - h * h * w2[1],
@@ -131,9 +139,9 @@ pub fn speed_bands<B: Body>(
             .as_slice(),
         );
         if c <= 0.0 {
-            e.extend_from_slice(quadratic_roots(&[b[0], b[1], 0.0]).as_slice());
+            edges.extend(quadratic_roots(&[b[0], b[1], 0.0]).as_slice());
         }
-        edges.push(e);
+        edges.end_body();
     }
     merge(own, bodies, cfg, &velocity, min_speed, max_speed, &edges)
 }
@@ -197,10 +205,27 @@ fn circle_bands<B: Body>(
     hi: f64,
 ) -> Vec<Band> {
     let velocity = |a: f64| circle.c0 + circle.e1 * a.cos() + circle.e2 * a.sin();
-    let mut edges: Vec<Vec<f64>> = Vec::with_capacity(bodies.len());
+    // the circle's plane: centre offset from the body's velocity split
+    // into in-plane and normal parts, for the bounds on |w| below (e1, e2
+    // are orthogonal and of one length, the circle's radius)
+    let radius = circle.e1.norm();
+    let (n1, n2) = (circle.e1 / radius, circle.e2 / radius);
+    let mut edges = Edges::with_capacity(bodies.len());
     for body in bodies {
         let (l, u, c, h) = terms(own, body, cfg);
         let a = circle.c0 - u;
+        // t = tan(α/2) misses α = π
+        edges.push(std::f64::consts::PI);
+        // |w| on the circle lies between these (a = in-plane + normal)
+        let in_plane = (a.dot(&n1).powi(2) + a.dot(&n2).powi(2)).sqrt();
+        let normal2 = (a.norm_squared() - in_plane * in_plane).max(0.0);
+        let w_min2 = (radius - in_plane).powi(2) + normal2;
+        let w_max = ((radius + in_plane).powi(2) + normal2).sqrt();
+        // out of reach: contact needs ρ − R_p ≤ |w| T for some velocity
+        if c > 0.0 && l.norm() - (l.norm_squared() - c).sqrt() > w_max * h {
+            edges.end_body();
+            continue;
+        }
         // b(α) and |w(α)|² as trigonometric polynomials
         let lin_b = [l.dot(&a), l.dot(&circle.e1), l.dot(&circle.e2)];
         let lin_w = [a, circle.e1, circle.e2];
@@ -219,25 +244,56 @@ fn circle_bands<B: Body>(
         }
         let b: Trig = [lin_b[0], lin_b[1], lin_b[2], 0.0, 0.0];
         let b2 = product(lin_b, lin_b);
-        let mut e: Vec<f64> = Vec::with_capacity(13);
         // inside the cone, and inside R_p at the horizon (module docs)
-        e.extend_from_slice(trig_roots(&combine(&[(1.0, b2), (-c, w2)])).as_slice());
-        e.extend_from_slice(
-            trig_roots(&combine(&[
-                (2.0 * h, b),
-                (-h * h, w2),
-                (-c, [1.0, 0.0, 0.0, 0.0, 0.0]),
-            ]))
-            .as_slice(),
-        );
-        if c <= 0.0 {
-            e.extend_from_slice(trig_roots(&b).as_slice());
+        edges.extend(trig_roots(&combine(&[(1.0, b2), (-c, w2)])).as_slice());
+        // the horizon cannot bind where every |w| ≥ √c / T: a velocity in
+        // the cone has b ≥ √(c |w|²), so its contact time c / (b + √(b² −
+        // c|w|²)) ≤ c / b ≤ √c / |w| ≤ T
+        if c <= 0.0 || w_min2 * h * h < c {
+            edges.extend(
+                trig_roots(&combine(&[
+                    (2.0 * h, b),
+                    (-h * h, w2),
+                    (-c, [1.0, 0.0, 0.0, 0.0, 0.0]),
+                ]))
+                .as_slice(),
+            );
         }
-        // t = tan(α/2) misses α = π
-        e.push(std::f64::consts::PI);
-        edges.push(e);
+        if c <= 0.0 {
+            edges.extend(trig_roots(&b).as_slice());
+        }
+        edges.end_body();
     }
     merge(own, bodies, cfg, &velocity, lo, hi, &edges)
+}
+
+/// Every body's candidate edges, in one buffer: body `i`'s are
+/// `all[ends[i - 1]..ends[i]]`.
+struct Edges {
+    all: Vec<f64>,
+    ends: Vec<usize>,
+}
+
+impl Edges {
+    fn with_capacity(bodies: usize) -> Self {
+        Edges {
+            all: Vec::with_capacity(bodies * 13),
+            ends: Vec::with_capacity(bodies),
+        }
+    }
+    fn push(&mut self, x: f64) {
+        self.all.push(x);
+    }
+    fn extend(&mut self, xs: &[f64]) {
+        self.all.extend_from_slice(xs);
+    }
+    fn end_body(&mut self) {
+        self.ends.push(self.all.len());
+    }
+    fn of(&self, i: usize) -> &[f64] {
+        let start = if i == 0 { 0 } else { self.ends[i - 1] };
+        &self.all[start..self.ends[i]]
+    }
 }
 
 /// The bands on [lo, hi]: each body's conflict intervals between its edges
@@ -249,12 +305,13 @@ fn merge<B: Body>(
     velocity: &dyn Fn(f64) -> Vector3<f64>,
     lo: f64,
     hi: f64,
-    edges: &[Vec<f64>],
+    edges: &Edges,
 ) -> Vec<Band> {
     let inflate = cfg.inflate();
     let mut conflicts: Vec<(f64, f64)> = Vec::new();
     let mut cuts: Vec<f64> = Vec::new();
-    for (body, e) in bodies.iter().zip(edges) {
+    for (i, body) in bodies.iter().enumerate() {
+        let e = edges.of(i);
         cuts.clear();
         cuts.push(lo);
         cuts.extend(e.iter().copied().filter(|x| *x > lo && *x < hi));
@@ -379,6 +436,51 @@ fn trig_roots(p: &Trig) -> Roots {
     out
 }
 
+/// The real roots of the cubic `d[0] + d[1] x + d[2] x² + d[3] x³`
+/// (`d[3]` not small against the others), in closed form (Cardano's and
+/// Viète's), each polished by two Newton steps.
+fn cubic_roots(d: &[f64; 5]) -> Roots {
+    let (a, b, c) = (d[2] / d[3], d[1] / d[3], d[0] / d[3]);
+    let p = b - a * a / 3.0;
+    let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + c;
+    let disc = 0.25 * q * q + p * p * p / 27.0;
+    let mut r = Roots::default();
+    let shift = -a / 3.0;
+    if disc > 0.0 {
+        let u = (-0.5 * q - q.signum() * disc.sqrt()).cbrt();
+        let t = if u != 0.0 { u - p / (3.0 * u) } else { 0.0 };
+        r.push(t + shift);
+    } else {
+        let m = (-p / 3.0).sqrt();
+        let cos3 = if m > 0.0 {
+            (-0.5 * q / (m * m * m)).clamp(-1.0, 1.0)
+        } else {
+            0.0
+        };
+        let theta = cos3.acos() / 3.0;
+        for k in 0..3 {
+            r.push(2.0 * m * (theta - std::f64::consts::TAU * k as f64 / 3.0).cos() + shift);
+        }
+    }
+    let at = |x: f64| ((x + a) * x + b) * x + c;
+    let slope = |x: f64| (3.0 * x + 2.0 * a) * x + b;
+    for x in &mut r.v[..r.n] {
+        for _ in 0..2 {
+            let df = slope(*x);
+            if df != 0.0 {
+                *x -= at(*x) / df;
+            }
+        }
+    }
+    r
+}
+
+/// `tan((atan lo + atan hi)/2)`: the bracket's midpoint in angle.
+fn angle_mid(lo: f64, hi: f64) -> f64 {
+    let (a, b) = (1.0 / (1.0 + lo * lo).sqrt(), 1.0 / (1.0 + hi * hi).sqrt());
+    (lo * a + hi * b) / (a + b)
+}
+
 /// At most four real roots, without allocating.
 #[derive(Clone, Copy, Default)]
 struct Roots {
@@ -403,30 +505,33 @@ impl Roots {
 /// roots of the derivative split the line, within Cauchy's bound, into
 /// monotone pieces, and each piece whose ends differ in sign holds one
 /// root, found by bracketed Newton steps.
-fn poly_roots(q: &[f64]) -> Roots {
+fn poly_roots(q: &[f64; 5]) -> Roots {
     let mut roots = Roots::default();
     let scale = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let n = match (0..q.len()).rev().find(|&d| q[d].abs() > 1e-13 * scale) {
+    let n = match (0..5).rev().find(|&d| q[d].abs() > 1e-13 * scale) {
         Some(n) if n > 0 => n,
         _ => return roots,
     };
-    let q = &q[..=n];
     if n <= 2 {
-        let mut c = [0.0; 3];
-        c[..=n].copy_from_slice(q);
-        return quadratic_roots(&c);
+        return quadratic_roots(&[q[0], q[1], q[2]]);
     }
+    // the dropped coefficients are zeroed, so a fixed Horner pass of
+    // degree 4 evaluates the degree-n polynomial
+    let mut q = *q;
+    q[n + 1..].fill(0.0);
     let bound = 1.0 + q[..n].iter().fold(0.0f64, |m, x| m.max((x / q[n]).abs()));
-    let mut d = [0.0; 4];
-    for k in 1..=n {
-        d[k - 1] = k as f64 * q[k];
-    }
-    let d = &d[..n];
+    let d = [q[1], 2.0 * q[2], 3.0 * q[3], 4.0 * q[4], 0.0];
     let mut cuts = [0.0; 6];
     let mut m = 0;
     cuts[m] = -bound;
     m += 1;
-    let mut crit = poly_roots(d);
+    // the critical points in closed form where the quartic is well
+    // scaled (they only split the line; the roots are then polished)
+    let mut crit = if n == 4 && q[4].abs() >= 1e-3 * q.iter().fold(0.0f64, |m, x| m.max(x.abs())) {
+        cubic_roots(&d)
+    } else {
+        poly_roots(&d)
+    };
     let crit = &mut crit.v[..crit.n];
     crit.sort_by(f64::total_cmp);
     for &x in crit.iter().filter(|x| x.abs() < bound) {
@@ -435,8 +540,8 @@ fn poly_roots(q: &[f64]) -> Roots {
     }
     cuts[m] = bound;
     m += 1;
-    let at = |x: f64| q.iter().rev().fold(0.0, |acc, c| acc * x + c);
-    let slope = |x: f64| d.iter().rev().fold(0.0, |acc, c| acc * x + c);
+    let at = |x: f64| (((q[4] * x + q[3]) * x + q[2]) * x + q[1]) * x + q[0];
+    let slope = |x: f64| ((d[3] * x + d[2]) * x + d[1]) * x + d[0];
     for w in cuts[..m].windows(2) {
         let (mut lo, mut hi) = (w[0], w[1]);
         let (flo, fhi) = (at(lo), at(hi));
@@ -448,7 +553,12 @@ fn poly_roots(q: &[f64]) -> Roots {
             continue;
         }
         let rising = fhi > flo;
-        let mut x = 0.5 * (lo + hi);
+        // the variable is t = tan(α/2): split brackets at their angle's
+        // midpoint (a piece out to the bound spans nearly half a turn,
+        // where plain Newton steps from the middle creep in by a quarter
+        // each); Newton's step only while it halves the last one
+        let mut x = angle_mid(lo, hi);
+        let mut newton_step = f64::INFINITY;
         for _ in 0..100 {
             let f = at(x);
             if f == 0.0 {
@@ -461,13 +571,16 @@ fn poly_roots(q: &[f64]) -> Roots {
             }
             let df = slope(x);
             let newton = if df != 0.0 { x - f / df } else { f64::NAN };
-            let next = if newton > lo && newton < hi {
+            // bisect when Newton's step did not halve its last one
+            let next = if newton >= lo && newton <= hi && (newton - x).abs() <= 0.5 * newton_step {
+                newton_step = (newton - x).abs();
                 newton
             } else {
-                0.5 * (lo + hi)
+                newton_step = f64::INFINITY;
+                angle_mid(lo, hi)
             };
-            let done =
-                (next - x).abs() <= 1e-15 * (1.0 + x.abs()) || hi - lo <= 1e-15 * (1.0 + x.abs());
+            let step = (next - x).abs();
+            let done = step <= 1e-15 * (1.0 + x.abs()) || hi - lo <= 1e-15 * (1.0 + x.abs());
             x = next;
             if done {
                 break;
@@ -584,16 +697,105 @@ mod tests {
         );
     }
 
+    /// The closed-form cubic finds the roots the isolation finds: 20 000
+    /// random cubics with known roots (three real, or one real and a
+    /// complex pair), to 1e-9 of the roots' scale.
+    #[test]
+    fn closed_form_cubic_roots_match_isolation() {
+        let mut rng = Rng(0x51ed_2701_9e3b_4a6c);
+        for case in 0..20_000 {
+            let k = rng.range(0.1, 10.0);
+            let x: Vec<f64> = (0..3).map(|_| rng.range(-5.0, 5.0)).collect();
+            let d = if case % 2 == 0 {
+                // k (t − x0)(t − x1)(t − x2)
+                let (a, b, c) = (x[0], x[1], x[2]);
+                [
+                    -k * a * b * c,
+                    k * (a * b + b * c + a * c),
+                    -k * (a + b + c),
+                    k,
+                    0.0,
+                ]
+            } else {
+                // k (t − x0)((t − x1)² + x2² + 0.01)
+                let (a, m, w) = (x[0], x[1], x[2] * x[2] + 0.01);
+                let (q0, q1) = (m * m + w, -2.0 * m);
+                [-k * a * q0, k * (q0 - a * q1), k * (q1 - a), k, 0.0]
+            };
+            let mut want: Vec<f64> = poly_roots(&d).as_slice().to_vec();
+            let mut got: Vec<f64> = cubic_roots(&d).as_slice().to_vec();
+            want.sort_by(f64::total_cmp);
+            got.sort_by(f64::total_cmp);
+            assert_eq!(want.len(), got.len(), "case {case}: {want:?} {got:?}");
+            for (w, g) in want.iter().zip(&got) {
+                assert!((w - g).abs() < 1e-9 * 5.0, "case {case}: {want:?} {got:?}");
+            }
+        }
+    }
+
     /// Every sampled velocity's verdict (conflict with some body or not)
     /// is its band's, away from the band edges by the sampling step: 300
-    /// random states against 1–20 moving bodies, heading and flight-path
-    /// angle at 0.05° steps, speed at 0.01 m/s.
+    /// random states against 1–20 moving bodies within 2.5 km, horizon
+    /// 60 s, heading and flight-path angle at 0.05° steps, speed at
+    /// 0.01 m/s.
     #[test]
     fn bands_agree_with_dense_sampling() {
-        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let (checked, blocked) = check_against_sampling(0x9e37_79b9_7f4a_7c15, 300, 60.0, 2500.0);
+        // the cases must exercise both verdicts
+        assert!(
+            checked > 1_000_000 && blocked > 10_000,
+            "{checked} checked, {blocked} blocked"
+        );
+    }
+
+    /// The same with the shortcuts taken: a 20 s horizon and bodies out
+    /// to 6 km, where many are beyond reach of any velocity on the circle
+    /// (no edges computed), and a 600 s horizon, where near bodies cannot
+    /// be bound by it (no horizon edges computed).
+    #[test]
+    fn bands_agree_with_dense_sampling_where_shortcuts_apply() {
+        for (seed, horizon) in [
+            (0x2545_f491_4f6c_dd1d, 20.0),
+            (0x1405_7b7e_f767_814f, 600.0),
+        ] {
+            let (checked, blocked) = check_against_sampling(seed, 150, horizon, 6000.0);
+            assert!(
+                checked > 500_000 && blocked > 5_000,
+                "horizon {horizon}: {checked} checked, {blocked} blocked"
+            );
+        }
+        // where the shortcuts apply, for the bodies drawn as above: out of
+        // reach needs ρ − R_p > (|v| + |u|) T at the least, and no
+        // horizon bound needs ||v| − |u|| ≥ √c / T
+        let mut rng = Rng(0x2545_f491_4f6c_dd1d);
+        let (mut far, mut unbound) = (0, 0);
+        for _ in 0..1000 {
+            let (d, s, u, r) = (
+                rng.range(150.0, 6000.0),
+                rng.range(20.0, 80.0),
+                rng.range(0.0, 60.0),
+                rng.range(10.0, 125.0),
+            );
+            far += usize::from(d - r > (s + u) * 20.0);
+            unbound += usize::from((s - u).abs() >= (d * d - r * r).sqrt() / 600.0);
+        }
+        assert!(far > 100 && unbound > 100, "{far} far, {unbound} unbound");
+    }
+
+    /// `cases` random states against 1–20 moving bodies within
+    /// `max_distance` of the UAV: every sampled verdict away from the band
+    /// edges is its band's; returns the samples checked and blocked.
+    fn check_against_sampling(
+        seed: u64,
+        cases: usize,
+        horizon: f64,
+        max_distance: f64,
+    ) -> (usize, usize) {
+        let cfg = PlanConfig { horizon, ..CFG };
+        let mut rng = Rng(seed);
         let mut checked = 0usize;
         let mut blocked = 0usize;
-        for case in 0..300 {
+        for case in 0..cases {
             let o = own(
                 rng.range(20.0, 80.0),
                 rng.range(-3.1, 3.1),
@@ -602,7 +804,7 @@ mod tests {
             let n = 1 + (rng.next() * 20.0) as usize;
             let bodies: Vec<PlainBody> = (0..n)
                 .map(|i| {
-                    let d = rng.range(150.0, 2500.0);
+                    let d = rng.range(150.0, max_distance);
                     let (az, el) = (rng.range(-PI, PI), rng.range(-0.6, 0.6));
                     let p = [
                         d * el.cos() * az.cos(),
@@ -620,11 +822,11 @@ mod tests {
                 })
                 .collect();
             let (smin, smax) = (10.0, 100.0);
-            let all = bands(&o, &bodies, &CFG, smin, smax);
+            let all = bands(&o, &bodies, &cfg, smin, smax);
             let conflict = |v: Vector3<f64>| {
                 bodies
                     .iter()
-                    .any(|b| conflict_time(&o, &v, b, CFG.inflate(), CFG.horizon).is_some())
+                    .any(|b| conflict_time(&o, &v, b, cfg.inflate(), cfg.horizon).is_some())
             };
             let (s, psi, phi) = (o.state.speed, o.state.heading, o.state.flight_path);
             let step = 0.05f64.to_radians();
@@ -670,10 +872,6 @@ mod tests {
                 sp += 0.01;
             }
         }
-        // the cases must exercise both verdicts
-        assert!(
-            checked > 1_000_000 && blocked > 10_000,
-            "{checked} checked, {blocked} blocked"
-        );
+        (checked, blocked)
     }
 }
