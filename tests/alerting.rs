@@ -7,23 +7,15 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_pn-avoid");
+mod common;
+use common::BIN;
 
 fn run(scene: &str, sets: &[&str], out: &Path) -> serde_json::Value {
-    let mut c = Command::new(BIN);
-    c.args(["run", scene, "--no-plots", "--out"]).arg(out);
-    for s in sets {
-        c.args(["--set", s]);
-    }
-    let o = c.output().unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    common::run_scene(scene, &[], sets, out, &[0])
 }
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pn_avoid_alerting_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::tmp("alerting", name)
 }
 
 /// Table 1: obstacle centre (−10, 10, 10) km, R_p = 2 km, UAV at 244 m/s.

@@ -9,29 +9,16 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-const BIN: &str = env!("CARGO_BIN_EXE_pn-avoid");
+mod common;
+use common::BIN;
 
 fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pn_avoid_sensing_{}_{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+    common::tmp("sensing", name)
 }
 
 /// Runs `scene` with the assignments into `out`; the summary.
 fn run(scene: &str, sets: &[&str], threads: &str, out: &Path) -> serde_json::Value {
-    let mut c = Command::new(BIN);
-    c.args(["run", scene, "--no-plots", "--threads", threads, "--out"])
-        .arg(out);
-    for s in sets {
-        c.args(["--set", s]);
-    }
-    let o = c.output().unwrap();
-    assert!(
-        o.status.code() == Some(0) || o.status.code() == Some(1),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+    common::run_scene(scene, &["--threads", threads], sets, out, &[0, 1])
 }
 
 /// What a run did: its trajectories and the summary but for provenance.

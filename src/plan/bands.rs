@@ -52,8 +52,8 @@ pub struct Band {
 
 /// The three band kinds of one UAV, each covering its whole range in
 /// order: heading on [−π, π), flight-path angle on [−π/2, π/2], speed on
-/// the given range.
-#[derive(Debug, Clone, PartialEq)]
+/// the given range (all three empty: none computed).
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Bands {
     /// Heading ψ at the current flight-path angle and speed, rad.
     pub heading: Vec<Band>,

@@ -337,6 +337,8 @@ pub struct ResolvedConfig {
     pub until_goals: bool,
     /// The alerter's thresholds (`null`: no alerting).
     pub alerting: Option<AlerterSettings>,
+    /// Whether every UAV's guidance bands were computed every step.
+    pub bands: bool,
     /// The sensor model (`null`: perfect sensing).
     pub sensor: Option<SensorSettings>,
 }
@@ -383,6 +385,7 @@ impl ResolvedConfig {
             steps: scene.steps,
             until_goals: scene.until_goals,
             alerting: c.alerting.as_ref().map(AlerterSettings::of),
+            bands: c.bands,
             sensor: c.active_sensor().map(|s| SensorSettings {
                 position_sigma_m: s.position_sigma,
                 velocity_sigma_mps: s.velocity_sigma,

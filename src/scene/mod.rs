@@ -499,6 +499,12 @@ pub struct SceneFile {
     /// DAIDALUS's DO-365 shape ([`crate::plan::Alerter`]'s default).
     #[serde(default)]
     pub alerting: Option<AlertingSpec>,
+    /// Guidance bands for every UAV every step (default false;
+    /// [`crate::sim::SimConfig::bands`]): for the API's
+    /// [`crate::sim::GuidanceBands`] and for measuring their cost; a run's
+    /// outputs are the same with and without.
+    #[serde(default)]
+    pub bands: bool,
     /// Imperfect sensing for every UAV (default none: perfect;
     /// [`crate::sim::sensor::SensorModel`]).
     #[serde(default)]

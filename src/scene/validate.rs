@@ -494,6 +494,7 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
         .map(alerter)
         .transpose()
         .map_err(|(field, m)| bad("alerting", field, m))?;
+    config.bands = f.bands;
     config
         .validate()
         .map_err(|e| bad("scene", "settings", e.to_string()))?;

@@ -1,13 +1,17 @@
-//! The alert stage ([`SimConfig::alerting`]): every UAV's alert level
-//! against each body it senses and overall ([`Alert`]), from the state at
-//! the start of the step — what the guidance saw — with the pure
-//! [`crate::plan::Alerter`], through the same sensor model
-//! ([`SimConfig::sensor`]). It reads and decides nothing the guidance
-//! uses: a run with alerting on flies exactly as one without.
+//! The alert stage ([`SimConfig::alerting`], [`SimConfig::bands`]):
+//! every UAV's alert level against each body it senses and overall
+//! ([`Alert`]) and its guidance bands ([`GuidanceBands`]), from the state
+//! at the start of the step — what the guidance saw — with the pure
+//! [`crate::plan::Alerter`] and [`crate::plan::bands`], through the same
+//! sensor model ([`SimConfig::sensor`]); the sensed bodies are gathered
+//! once for both. It reads and decides nothing the guidance uses: a run
+//! with alerting or bands on flies exactly as one without.
 
 use bevy_ecs::prelude::*;
 
-use super::components::{Alert, AlertAgainst, Flight, Guidance, Mode, Motion, Neighbors, Uav};
+use super::components::{
+    Alert, AlertAgainst, Flight, Guidance, GuidanceBands, Mode, Motion, Neighbors, Uav,
+};
 use super::convert::to_na;
 use super::{Physics, SimConfig};
 use crate::guidance::{OverloadLimit, UavState};
@@ -20,8 +24,8 @@ struct Scratch {
     alerts: Vec<crate::plan::BodyAlert>,
 }
 
-/// Writes each UAV's [`Alert`] (in parallel; each UAV writes only its
-/// own); clears them when alerting is off.
+/// Writes each UAV's [`Alert`] and [`GuidanceBands`] (in parallel; each
+/// UAV writes only its own); clears them when they are off.
 #[allow(clippy::type_complexity)]
 pub fn assess_alerts(
     physics: Res<Physics>,
@@ -36,28 +40,41 @@ pub fn assess_alerts(
             &Neighbors,
             &Guidance,
             &mut Alert,
+            &mut GuidanceBands,
         ),
         Without<super::Rejected>,
     >,
 ) {
-    let Some(alerter) = cfg.alerting else {
-        for (.., mut a) in &mut q {
-            if a.level != AlertLevel::None || !a.against.is_empty() {
-                a.level = AlertLevel::None;
-                a.against.clear();
-            }
+    let clear_alert = |a: &mut Mut<Alert>| {
+        if a.level != AlertLevel::None || !a.against.is_empty() {
+            a.level = AlertLevel::None;
+            a.against.clear();
+        }
+    };
+    let clear_bands = |b: &mut Mut<GuidanceBands>| {
+        if b.0 != crate::plan::Bands::default() {
+            b.0 = crate::plan::Bands::default();
+        }
+    };
+    if cfg.alerting.is_none() && !cfg.bands {
+        for (.., mut a, mut b) in &mut q {
+            clear_alert(&mut a);
+            clear_bands(&mut b);
         }
         return;
-    };
+    }
     let (physics, cfg) = (&*physics, &*cfg);
     let plan_cfg = cfg.plan_config();
     let step = clock.step;
     q.par_iter_mut().for_each_init(
         Scratch::default,
-        |sc, (me, uav, flight, motion, nb, g, mut alert)| {
-            let alert = &mut *alert;
-            alert.level = AlertLevel::None;
-            alert.against.clear();
+        |sc, (me, uav, flight, motion, nb, g, mut alert, mut bands)| {
+            if g.mode == Mode::Arrived || cfg.alerting.is_none() {
+                clear_alert(&mut alert);
+            }
+            if g.mode == Mode::Arrived || !cfg.bands {
+                clear_bands(&mut bands);
+            }
             if g.mode == Mode::Arrived {
                 return;
             }
@@ -89,12 +106,20 @@ pub fn assess_alerts(
                 limit: OverloadLimit::new(uav.max_overload).with_gravity(cfg.gravity),
                 maneuver: None,
             };
-            alert.level = alerter.alerts(&own, &sc.bodies, &plan_cfg, &mut sc.alerts);
-            alert.against.extend(sc.alerts.iter().map(|b| AlertAgainst {
-                entity: sc.bodies[b.index].entity,
-                level: b.level,
-                time_to_loss: b.time_to_loss,
-            }));
+            if let Some(alerter) = cfg.alerting {
+                let alert = &mut *alert;
+                alert.level = alerter.alerts(&own, &sc.bodies, &plan_cfg, &mut sc.alerts);
+                alert.against.clear();
+                alert.against.extend(sc.alerts.iter().map(|b| AlertAgainst {
+                    entity: sc.bodies[b.index].entity,
+                    level: b.level,
+                    time_to_loss: b.time_to_loss,
+                }));
+            }
+            if cfg.bands {
+                bands.0 =
+                    crate::plan::bands(&own, &sc.bodies, &plan_cfg, uav.min_speed, uav.max_speed);
+            }
         },
     );
 }

@@ -10,7 +10,7 @@ pub use crate::plan::GainPolicy;
 
 /// A UAV's fixed properties.
 #[derive(Component, Debug, Clone, PartialEq)]
-#[require(Motion, Guidance, Neighbors, Alert)]
+#[require(Motion, Guidance, Neighbors, Alert, GuidanceBands)]
 pub struct Uav {
     /// Radius r_uav, m (added to every obstacle's radius: R_p = r_obs + r_uav).
     pub radius: f64,
@@ -301,6 +301,16 @@ pub struct Alert {
     /// Every sensed body at preventive or above, in sensing order.
     pub against: Vec<AlertAgainst>,
 }
+
+/// A UAV's guidance bands ([`super::SimConfig::bands`]): the heading,
+/// flight-path and speed intervals whose straight flight is conflict-free
+/// within the horizon against every body it senses
+/// ([`crate::plan::bands`], with the guidance's margin and horizon and
+/// the UAV's speed limits), written every step by the alert stage from
+/// the state the guidance saw; empty while bands are off or the UAV has
+/// arrived.
+#[derive(Component, Debug, Clone, PartialEq, Default)]
+pub struct GuidanceBands(pub crate::plan::Bands);
 
 /// A UAV's alert against one body.
 #[derive(Debug, Clone, Copy, PartialEq)]

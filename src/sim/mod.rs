@@ -293,6 +293,12 @@ pub struct SimConfig {
     /// `None`: no alerting, the [`Alert`] components stay empty). It
     /// changes nothing the guidance decides.
     pub alerting: Option<crate::plan::Alerter>,
+    /// Guidance bands every step: each UAV's [`GuidanceBands`] against
+    /// the bodies it senses, at the guidance's margin and horizon (default
+    /// `false`: the components stay empty). It changes nothing the
+    /// guidance decides. About 17 µs per UAV against 20 sensed bodies
+    /// (BENCHMARKS.md), so several times the step itself in dense traffic.
+    pub bands: bool,
     /// Imperfect sensing ([`sensor::SensorModel`]: noise, bias, latency,
     /// detection range and probability, seeded per UAV) of what the
     /// guidance and the alerting see; the verifier keeps the truth
@@ -352,6 +358,7 @@ impl Default for SimConfig {
             escape: Some(crate::plan::EscapeGrid::default()),
             physics_step: PhysicsStep::EveryStep,
             alerting: None,
+            bands: false,
             sensor: None,
         }
     }
