@@ -16,9 +16,20 @@
 //! later is better, none is best; ties go to the smaller turn.
 //! (The turn's own path is not judged, as for the tangents.)
 //!
+//! When no grid candidate is clear, the guidance bands
+//! ([`super::heading_bands`], [`super::flight_path_bands`]: the same
+//! conflict test, solved exactly) add the points just inside each
+//! conflict-free interval within reach, which the grid's steps can miss:
+//! one computation for the bands a user reads and the planner's fallback.
+//! Only then: on `sphere_1000` they found nothing the grid had not (the
+//! run is the same), and computing them for every escape doubled its
+//! cost and changed clear grid choices for smaller turns (BENCHMARKS.md).
+//!
 //! Work per decision: [`EscapeGrid::candidates`] × the tracked bodies,
 //! with the scan of a candidate stopped as soon as it cannot beat the best
-//! so far.
+//! so far; when nothing on the grid is clear, two band kinds over the
+//! tracked bodies (at most four quartics a body each) and at most two
+//! candidates per conflict-free interval.
 
 use nalgebra::Vector3;
 
@@ -126,29 +137,93 @@ pub fn escape<B: Body>(
     };
     let mut cands: Vec<(Vector3<f64>, f64)> = order.into_iter().map(turn_of).collect();
     cands.sort_by(|a, b| a.1.total_cmp(&b.1));
-    for (v, turn) in cands {
-        let beaten = best.map_or(f64::NEG_INFINITY, |b| b.first_conflict);
-        let mut first = f64::INFINITY;
-        for n in all {
-            if let Some(t) = conflict_time(own, &v, n, inflate, cfg.horizon) {
-                first = first.min(t);
-                if first <= beaten {
+    // the candidates in order of growing turn; a later one replaces the
+    // best only with a later first conflict (a tie keeps the smaller turn)
+    let judge = |cands: &[(Vector3<f64>, f64)], best: &mut Option<Escape>| {
+        for &(v, turn) in cands {
+            let beaten = best.map_or(f64::NEG_INFINITY, |b| b.first_conflict);
+            let mut first = f64::INFINITY;
+            for n in all {
+                if let Some(t) = conflict_time(own, &v, n, inflate, cfg.horizon) {
+                    first = first.min(t);
+                    if first <= beaten {
+                        break;
+                    }
+                }
+            }
+            if best.is_none_or(|b| first > b.first_conflict) {
+                *best = Some(Escape {
+                    velocity: v,
+                    first_conflict: first,
+                    turn,
+                });
+                if first == f64::INFINITY {
                     break;
                 }
             }
         }
-        if best.is_none_or(|b| first > b.first_conflict) {
-            best = Some(Escape {
-                velocity: v,
-                first_conflict: first,
-                turn,
-            });
-            if first == f64::INFINITY {
-                break;
+    };
+    judge(&cands, &mut best);
+    // nothing on the grid is clear: the free intervals of the bands, which
+    // the grid's steps may have stepped over
+    if best.is_none_or(|b| b.first_conflict.is_finite()) {
+        cands.clear();
+        band_candidates(own, all, cfg, reach, (step_h, step_c), &mut cands);
+        cands.sort_by(|a, b| a.1.total_cmp(&b.1));
+        judge(&cands, &mut best);
+    }
+    best
+}
+
+/// The guidance bands' candidates ([`super::heading_bands`] at the
+/// current flight-path angle, [`super::flight_path_bands`] at the current
+/// heading, both at the current speed): in each conflict-free interval,
+/// the points next to its two edges, half a grid step (or half the
+/// interval) inside, where they turn the velocity by at most `reach`; a
+/// kind only where the grid turns that way (a step of 0: the grid has no
+/// such turns). The grid may step over a narrow free interval; these
+/// cannot, and they are judged with the grid's candidates by the same
+/// test.
+fn band_candidates<B: Body>(
+    own: &Own,
+    all: &[B],
+    cfg: &PlanConfig,
+    reach: f64,
+    (step_h, step_c): (f64, f64),
+    out: &mut Vec<(Vector3<f64>, f64)>,
+) {
+    use std::f64::consts::{FRAC_PI_2, PI};
+    let (s, psi0, phi0) = (own.state.speed, own.state.heading, own.state.flight_path);
+    let v0 = own.state.velocity();
+    // heading, then flight-path angle: each kind's grid step and the end
+    // of its range (±π is the heading circle's seam, ±π/2 the flight-path
+    // range's end: neither is an edge)
+    for (k, (step, end)) in [(step_h, PI), (step_c, FRAC_PI_2)].into_iter().enumerate() {
+        if step <= 0.0 {
+            continue;
+        }
+        let (bands, velocity): (_, &dyn Fn(f64) -> Vector3<f64>) = if k == 0 {
+            (super::heading_bands(own, all, cfg), &|a| {
+                velocity_from_angles(s, a, phi0)
+            })
+        } else {
+            (super::flight_path_bands(own, all, cfg), &|a| {
+                velocity_from_angles(s, psi0, a)
+            })
+        };
+        for b in bands.iter().filter(|b| b.free) {
+            let d = (0.5 * (b.hi - b.lo)).min(0.5 * step);
+            for (edge, inside) in [(b.lo, b.lo + d), (b.hi, b.hi - d)] {
+                if edge.abs() < end {
+                    let v = velocity(inside);
+                    let turn = v0.angle(&v);
+                    if turn <= reach {
+                        out.push((v, turn));
+                    }
+                }
             }
         }
     }
-    best
 }
 
 #[cfg(test)]
@@ -226,6 +301,46 @@ mod tests {
                 assert!(blocked(&v), "{k}: clear with a smaller turn");
             }
         }
+    }
+
+    /// A gap narrower than the grid's step, between two of its headings:
+    /// every grid candidate conflicts, and the bands' candidate flies
+    /// through the gap, clear.
+    #[test]
+    fn the_bands_find_a_gap_the_grid_steps_over() {
+        // still bodies 2 km away every 0.04 rad of bearing (R_p = 50 m:
+        // each blocks ±0.025 rad), none at 0.24 and 0.28 rad: free between
+        // 0.225 and 0.295 rad
+        let wall: Vec<PlainBody> = (-30i32..=30)
+            .filter(|k| !(6..=7).contains(k))
+            .map(|k| {
+                let a = 0.04 * f64::from(k);
+                body(
+                    (100 + k) as u64,
+                    Vector3::new(a.cos(), a.sin(), 0.0) * 2000.0,
+                    Vector3::zeros(),
+                )
+            })
+            .collect();
+        // reach 0.6 rad, grid steps of 0.1 rad in heading, no climbs
+        let within = 0.6 * 100.0 / me().limit.max_normal_accel();
+        let grid = EscapeGrid {
+            headings: 6,
+            climbs: 0,
+        };
+        let blocked = |v: &Vector3<f64>| {
+            wall.iter()
+                .any(|n| conflict_time(&me(), v, n, 1.0, CFG.horizon).is_some())
+        };
+        for i in -6..=6 {
+            let v = velocity_from_angles(100.0, 0.1 * f64::from(i), 0.0);
+            assert!(blocked(&v), "grid heading {i}: clear");
+        }
+        let e = escape(&me(), &wall, &CFG, grid, within).unwrap();
+        assert_eq!(e.first_conflict, f64::INFINITY, "{e:?}");
+        assert!(!blocked(&e.velocity));
+        let heading = e.velocity.y.atan2(e.velocity.x);
+        assert!((0.225..0.295).contains(&heading), "{heading}");
     }
 
     /// Every direction blocked: the first conflict comes latest, and no
