@@ -573,14 +573,15 @@ pub(super) fn sensor(
     spec: &super::SensorSpec,
     dt: f64,
 ) -> Result<crate::sim::sensor::SensorModel, (&'static str, String)> {
-    use crate::sim::sensor::{MAX_LATENCY_STEPS, SensorModel};
+    use crate::sim::sensor::{MAX_LATENCY_STEPS, MAX_SENSOR_NOISE, SensorModel};
     let d = SensorModel::default();
+    // noise, bias and latency alike: at most the model's noise limit
     let non_negative = |field: &'static str, v: Option<f64>, default: f64| match v {
         None => Ok(default),
-        Some(v) if v.is_finite() && (0.0..=1e6).contains(&v) => Ok(v),
+        Some(v) if v.is_finite() && (0.0..=MAX_SENSOR_NOISE).contains(&v) => Ok(v),
         Some(v) => Err((
             field,
-            format!("must be finite, >= 0 and at most 1e6, got {v}"),
+            format!("must be finite, >= 0 and at most {MAX_SENSOR_NOISE:e}, got {v}"),
         )),
     };
     let latency = non_negative("latency_s", spec.latency_s, 0.0)?;

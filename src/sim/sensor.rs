@@ -53,6 +53,10 @@ pub struct SensorModel {
     pub seed: u64,
 }
 
+/// The largest noise sigma or bias a model may have, m or m/s: one limit
+/// for the API ([`SensorModel::validate`]) and a scene's `sensor` section.
+pub const MAX_SENSOR_NOISE: f64 = 1e6;
+
 /// Latency beyond this many steps is refused (the history holds one copy
 /// of the sensing table per step of latency).
 pub const MAX_LATENCY_STEPS: u32 = 1_000;
@@ -113,8 +117,8 @@ impl SensorModel {
             ("sensor.position_bias", self.position_bias),
             ("sensor.velocity_bias", self.velocity_bias),
         ] {
-            if !(v.is_finite() && (0.0..=super::limits::MAX_COORDINATE).contains(&v)) {
-                return bad(what, v, "finite and >= 0");
+            if !(v.is_finite() && (0.0..=MAX_SENSOR_NOISE).contains(&v)) {
+                return bad(what, v, "finite, >= 0 and at most 1e6");
             }
         }
         if self.latency_steps > MAX_LATENCY_STEPS {
@@ -320,6 +324,13 @@ mod tests {
             "sensor.detection_probability"
         );
         assert_eq!(named(SensorModel { range: 0.0, ..d }), "sensor.range");
+        // the scene's limit is the API's: 1e6 passes, just above fails
+        let at = |v: f64| SensorModel {
+            velocity_sigma: v,
+            ..d
+        };
+        assert_eq!(at(MAX_SENSOR_NOISE).validate(), Ok(()));
+        assert_eq!(named(at(MAX_SENSOR_NOISE * 1.01)), "sensor.velocity_sigma");
         assert_eq!(
             named(SensorModel {
                 latency_steps: 5_000,
