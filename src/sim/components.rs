@@ -31,7 +31,7 @@ pub struct Uav {
     pub avoids: bool,
     /// Its own sensor model, instead of [`super::SimConfig::sensor`]
     /// (default `None`: the scene's; a perfect one senses perfectly).
-    pub sensor: Option<Box<super::sensor::SensorModel>>,
+    pub sensor: Option<Box<super::sensor_model::SensorModel>>,
 }
 
 /// The defaults: a point UAV (radius 0 m) with the paper's maximum overload
@@ -103,7 +103,7 @@ impl Uav {
     }
 
     /// With its own sensor model (over the scene's).
-    pub fn with_sensor(mut self, sensor: super::sensor::SensorModel) -> Self {
+    pub fn with_sensor(mut self, sensor: super::sensor_model::SensorModel) -> Self {
         self.sensor = Some(Box::new(sensor));
         self
     }

@@ -172,6 +172,7 @@ mod physics;
 mod plugin;
 pub mod sense;
 pub mod sensor;
+mod sensor_model;
 #[allow(unsafe_code)]
 mod simd;
 #[cfg(feature = "transform")]
