@@ -252,7 +252,7 @@ impl Check<'_> {
             uav = uav.without_avoidance();
         }
         if let Some(s) = &u.sensor {
-            let model = super::validate::sensor(s, defaults.dt)
+            let model = super::sensor_section::sensor(s, defaults.dt)
                 .map_err(|(field, m)| self.bad(&u.name, field, format!("sensor: {m}")))?;
             uav = uav.with_sensor(model);
         }

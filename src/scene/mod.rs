@@ -27,6 +27,7 @@ mod check;
 pub mod events;
 pub mod generators;
 pub mod overrides;
+mod sensor_section;
 pub mod sweep_section;
 mod validate;
 use validate::validate;
