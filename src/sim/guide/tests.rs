@@ -1,10 +1,14 @@
 //! Unit tests of the guide system and the sensing it reads.
 
+use super::decide::WINDOWS;
 use super::*;
+use crate::guidance::cone::collision_predicted;
 use crate::scene::generators::CrossingFlows;
 use crate::sim::components::PhysicsHandle;
+use crate::sim::convert::to_na;
 use crate::sim::sense::{sense_neighbors, sense_reach};
 use crate::sim::{SimClock, SimConfig, install};
+use glam::DVec3;
 use rapier3d_f64::parry::partitioning::BvhNode;
 use rapier3d_f64::prelude::ColliderBuilder;
 
