@@ -526,8 +526,9 @@ fn poly_roots(q: &[f64; 5]) -> Roots {
     cuts[m] = -bound;
     m += 1;
     // the critical points in closed form where the quartic is well
-    // scaled (they only split the line; the roots are then polished)
-    let mut crit = if n == 4 && q[4].abs() >= 1e-3 * q.iter().fold(0.0f64, |m, x| m.max(x.abs())) {
+    // scaled (they only split the line; the roots are then polished; with
+    // n = 4 nothing was dropped, so `scale` is still its largest term)
+    let mut crit = if n == 4 && q[4].abs() >= 1e-3 * scale {
         cubic_roots(&d)
     } else {
         poly_roots(&d)
