@@ -278,6 +278,10 @@ fn bad_thresholds_exit_2_naming_the_field() {
             "alerting=(warning: (alerting_time: 5))",
             "unknown field `alerting_time`",
         ),
+        (
+            "alerting=(well_clear: true)",
+            "field `preventive.well_clear`: needed: no verify.well_clear",
+        ),
     ] {
         let out = tmp("bad");
         let o = Command::new(BIN)
@@ -296,5 +300,148 @@ fn bad_thresholds_exit_2_naming_the_field() {
         assert_eq!(o.status.code(), Some(2), "{set}: {err}");
         assert!(err.contains(field), "{set}: {err}");
         assert!(!out.join("summary.json").exists());
+    }
+}
+
+/// Two UAVs that do not avoid, head-on along x at 100 m/s each from
+/// ±6 km, `dz` m apart vertically, under DO-365's well-clear volume
+/// (4 000 ft by 450 ft) and the alerting section `alerting` (RON).
+fn daa_pass(dz: f64, alerting: &str) -> serde_json::Value {
+    let text = format!(
+        r#"(name: "pass", dt_s: 0.05, duration_s: 80.0,
+            guidance: (sensing_range_m: 20000),
+            verify: (radius_m: 500.0, well_clear: (horizontal_m: 1219.2, vertical_m: 137.16)),
+            alerting: {alerting},
+            uavs: [
+              (name: "west", position_m: (-6000, 0, 0), speed_mps: 100, heading_deg: 0,
+               flight_path_deg: 0, radius_m: 10, avoids: false),
+              (name: "east", position_m: (6000, 0, {dz}), speed_mps: 100, heading_deg: 180,
+               flight_path_deg: 0, radius_m: 10, avoids: false),
+            ])"#
+    );
+    let scene = pn_avoid::scene::parse("pass.ron", &text).unwrap_or_else(|e| panic!("{e}"));
+    let mut s = serde_json::to_value(pn_avoid::run::run(&scene, |_, _| {})).unwrap();
+    // the alerter as applied, as the CLI's provenance reports it
+    s["applied"] = serde_json::to_value(
+        scene
+            .config
+            .alerting
+            .as_ref()
+            .map(pn_avoid::run::AlerterSettings::of),
+    )
+    .unwrap();
+    s
+}
+
+/// West's alert record against east.
+fn west_alerts(s: &serde_json::Value) -> Option<serde_json::Value> {
+    s["alerts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|a| a["uav"] == "west")
+        .cloned()
+}
+
+#[test]
+fn uav_pairs_are_alerted_by_the_well_clear_cylinders() {
+    // closing at 200 m/s from 12 km: the cylinders (1 219.2 m wide) are
+    // entered at (12 000 − 1 219.2)/200 = 53.904 s and left at
+    // (12 000 + 1 219.2)/200 = 66.096 s. 100 m apart vertically (inside
+    // every level's cylinder): corrective from the start (53.9 s ≤ 55 s),
+    // warning from 53.904 − 25 = 28.904 s until the exit
+    let dt = 0.05;
+    let near = |x: Option<f64>, want: f64| {
+        let x = x.unwrap();
+        assert!((x - want).abs() <= 1.0001 * dt, "{x} vs {want}");
+    };
+    let s = daa_pass(100.0, "()");
+    let a = west_alerts(&s).expect("west is alerted");
+    assert_eq!(a["other"], "east");
+    assert_eq!(a["max_level"], "warning");
+    near(a["first_s"]["corrective"].as_f64(), 0.0);
+    near(a["first_s"]["warning"].as_f64(), 28.904);
+    near(a["time_s"]["corrective"].as_f64(), 28.904);
+    near(a["time_s"]["warning"].as_f64(), 66.096 - 28.904);
+    assert_eq!(a["time_s"]["preventive"].as_f64(), Some(0.0));
+    // the alerter as applied: DO-365's shape from verify.well_clear
+    let wc = &s["applied"]["well_clear_m"];
+    assert_eq!(wc["corrective"]["horizontal_m"].as_f64(), Some(1219.2));
+    assert_eq!(wc["warning"]["vertical_m"].as_f64(), Some(137.16));
+    let tall = wc["preventive"]["vertical_m"].as_f64().unwrap();
+    assert!((tall - 137.16 * 700.0 / 450.0).abs() < 1e-9, "{tall}");
+    // 180 m apart: inside the preventive cylinder (213.36 m) only
+    let a = west_alerts(&daa_pass(180.0, "()")).expect("west is alerted");
+    assert_eq!(a["max_level"], "preventive");
+    near(a["time_s"]["preventive"].as_f64(), 66.096);
+    assert_eq!(a["first_s"]["corrective"], serde_json::Value::Null);
+    // 250 m apart: no alert
+    assert_eq!(west_alerts(&daa_pass(250.0, "()")), None);
+    // the spheres instead (R_p = 20 m, never entered 100 m apart): none
+    let spheres = daa_pass(100.0, "(well_clear: false)");
+    assert_eq!(west_alerts(&spheres), None);
+    assert!(spheres["applied"]["well_clear_m"].is_null());
+    // a level's own cylinder: a narrower warning volume is entered later
+    let narrow = daa_pass(
+        100.0,
+        "(warning: (well_clear: (horizontal_m: 600, vertical_m: 137.16)))",
+    );
+    let a = west_alerts(&narrow).unwrap();
+    near(
+        a["first_s"]["warning"].as_f64(),
+        (12_000.0 - 600.0) / 200.0 - 25.0,
+    );
+}
+
+#[test]
+fn bad_well_clear_alerting_is_refused_naming_the_field() {
+    let parse = |verify: &str, alerting: &str| {
+        let text = format!(
+            r#"(name: "x", dt_s: 0.1, duration_s: 1.0, verify: ({verify}), alerting: {alerting},
+                uavs: [(name: "a", position_m: (0, 0, 0), speed_mps: 50, heading_deg: 0,
+                        flight_path_deg: 0, radius_m: 10)])"#
+        );
+        pn_avoid::scene::parse("x.ron", &text)
+            .err()
+            .map(|e| e.to_string())
+            .unwrap_or_default()
+    };
+    let daa = "well_clear: (horizontal_m: 1219.2, vertical_m: 137.16)";
+    let one = "(horizontal_m: 100, vertical_m: 10)";
+    for (verify, alerting, want) in [
+        ("", "(well_clear: true)", "`preventive.well_clear`: needed"),
+        (
+            "",
+            &format!("(preventive: (well_clear: {one}))"),
+            "`corrective.well_clear`: needed",
+        ),
+        (
+            daa,
+            &format!("(well_clear: false, warning: (well_clear: {one}))"),
+            "`warning.well_clear`: set while alerting.well_clear is false",
+        ),
+        (
+            daa,
+            "(warning: (well_clear: (horizontal_m: 5000, vertical_m: 10)))",
+            "`warning.well_clear.horizontal_m`: 5000 exceeds corrective.well_clear.horizontal_m",
+        ),
+        (
+            daa,
+            "(corrective: (well_clear: (horizontal_m: 1000, vertical_m: 500)))",
+            "`corrective.well_clear.vertical_m`: 500 exceeds preventive.well_clear.vertical_m",
+        ),
+        (
+            daa,
+            "(preventive: (well_clear: (horizontal_m: -1, vertical_m: 500)))",
+            "`preventive.well_clear.horizontal_m`: must be in (0, 1e5] m",
+        ),
+        (
+            daa,
+            "(warning: (well_clear: (horizontal_m: 100)))",
+            "missing field named `vertical_m`",
+        ),
+    ] {
+        let err = parse(verify, alerting);
+        assert!(err.contains(want), "{alerting}: {err}");
     }
 }

@@ -189,3 +189,53 @@ fn bad_requests_exit_2_naming_what_is_wrong() {
         assert!(err.contains(says), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn uav_labels_use_the_scene_s_well_clear_volume() {
+    // head_on.ron at 0 s: east 6 km ahead, closing at 200 m/s. Under
+    // DO-365's well-clear (1 219.2 m wide) the straight-ahead heading
+    // enters the cylinder at (6 000 − 1 219.2)/200 = 23.9 s, within the
+    // warning's 25 s; the spheres (R_p = 20 m) only at 29.9 s: corrective
+    let labels = |extra: &[&str]| -> serde_json::Value {
+        let out = Command::new(BIN)
+            .args([
+                "bands",
+                "scenes/head_on.ron",
+                "--uav",
+                "west",
+                "--at",
+                "0",
+                "--json",
+            ])
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let spheres = labels(&[]);
+    assert_eq!(
+        level_at(&spheres["alert_levels"]["heading_deg"], 0.0),
+        "corrective"
+    );
+    assert!(spheres["alerting"]["well_clear_m"].is_null());
+    let daa = labels(&[
+        "--set",
+        "verify.well_clear=(horizontal_m: 1219.2, vertical_m: 137.16)",
+    ]);
+    let heading = &daa["alert_levels"]["heading_deg"];
+    assert_eq!(level_at(heading, 0.0), "warning");
+    assert_eq!(
+        daa["alerting"]["well_clear_m"]["warning"]["horizontal_m"].as_f64(),
+        Some(1219.2)
+    );
+    // turned 90°, the relative velocity (100, 100) m/s passes east at
+    // 4 243 m: clear of the cylinder, no alert
+    assert_eq!(level_at(heading, 90.0), "none");
+    // the guidance's own bands stay the spheres'
+    assert_eq!(daa["heading_deg_bands"], spheres["heading_deg_bands"]);
+}

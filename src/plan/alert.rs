@@ -12,6 +12,16 @@
 //! test, so a band's label and a UAV's alert agree by construction), and
 //! "has lost it" is the centres closer than that radius.
 //!
+//! Against another UAV a level may instead use a well-clear cylinder
+//! between centres ([`AlertThreshold::well_clear`], [`Cylinder`]: DO-365's
+//! horizontal and vertical thresholds; [`Alerter::with_well_clear`] gives
+//! DAIDALUS's shape from one volume): "would lose separation within T" is
+//! then [`Cylinder::entry_time`] within T and "has lost it" the centres
+//! inside the cylinder. Obstacles keep their spheres. (DAIDALUS's
+//! well-clear also counts a pair whose modified tau is under a time
+//! threshold; here the volume is the cylinder alone, the verifier's loss
+//! of separation, so an alert and a counted loss mean the same volume.)
+//!
 //! The levels are nested: a more severe level has a volume and an
 //! alerting time no larger than the one before ([`Alerter::validate`]), so
 //! a pair at one level is at every level below it, and the level is the
@@ -27,7 +37,8 @@
 
 use nalgebra::Vector3;
 
-use super::{Body, Own, PlanConfig, conflict_time};
+use super::bands::Volumes;
+use super::{Body, Cylinder, MAX_CYLINDER_SIZE, Own, PlanConfig, conflict_time};
 
 /// An alert level, ordered by severity (`None < Preventive < Corrective <
 /// Warning`).
@@ -76,6 +87,10 @@ pub struct AlertThreshold {
     /// Alerting time, s (finite, ≥ 0): the level holds when separation
     /// would be lost within it.
     pub alerting_time: f64,
+    /// The level's volume against another UAV, when set: a well-clear
+    /// cylinder between centres instead of the sphere (set on every
+    /// level or on none).
+    pub well_clear: Option<Cylinder>,
 }
 
 /// The three levels' thresholds. The default is DAIDALUS's DO-365 alerter
@@ -100,14 +115,17 @@ impl Default for Alerter {
             preventive: AlertThreshold {
                 volume_scale: 1.5,
                 alerting_time: 55.0,
+                well_clear: None,
             },
             corrective: AlertThreshold {
                 volume_scale: 1.0,
                 alerting_time: 55.0,
+                well_clear: None,
             },
             warning: AlertThreshold {
                 volume_scale: 1.0,
                 alerting_time: 25.0,
+                well_clear: None,
             },
         }
     }
@@ -154,7 +172,22 @@ pub enum AlerterError {
         /// Its value.
         before_value: f64,
     },
+    /// A well-clear volume on some levels but not all.
+    #[error(
+        "alerter: {field} is not set while {other} is: the well-clear volume is every \
+         level's or none's"
+    )]
+    WellClearOnSome {
+        /// A level without it.
+        field: &'static str,
+        /// A level with it.
+        other: &'static str,
+    },
 }
+
+/// DO-365's preventive vertical threshold over the corrective one (700 ft
+/// against 450 ft; the horizontal ones are equal).
+pub const PREVENTIVE_VERTICAL_RATIO: f64 = 700.0 / 450.0;
 
 /// Alerting times beyond this (s, about 11.6 days) are refused: a
 /// mistyped unit, not a look-ahead.
@@ -168,6 +201,22 @@ impl Alerter {
             (AlertLevel::Corrective, self.corrective),
             (AlertLevel::Warning, self.warning),
         ]
+    }
+
+    /// DAIDALUS's DO-365 shape against UAVs with `volume` the corrective
+    /// and warning levels' well-clear cylinder: the preventive level's is
+    /// as wide and [`PREVENTIVE_VERTICAL_RATIO`] times as tall; the
+    /// alerting times and the spheres (for obstacles) are `self`'s.
+    pub fn with_well_clear(self, volume: Cylinder) -> Self {
+        let tall = Cylinder {
+            vertical: volume.vertical * PREVENTIVE_VERTICAL_RATIO,
+            ..volume
+        };
+        let mut a = self;
+        a.preventive.well_clear = Some(tall);
+        a.corrective.well_clear = Some(volume);
+        a.warning.well_clear = Some(volume);
+        a
     }
 
     /// Checks every threshold's range and that the levels are nested.
@@ -201,8 +250,63 @@ impl Alerter {
                 });
             }
         }
+        const WELL_CLEAR: [[&str; 2]; 3] = [
+            [
+                "preventive.well_clear.horizontal",
+                "preventive.well_clear.vertical",
+            ],
+            [
+                "corrective.well_clear.horizontal",
+                "corrective.well_clear.vertical",
+            ],
+            [
+                "warning.well_clear.horizontal",
+                "warning.well_clear.vertical",
+            ],
+        ];
+        const LEVEL_WELL_CLEAR: [&str; 3] = [
+            "preventive.well_clear",
+            "corrective.well_clear",
+            "warning.well_clear",
+        ];
+        let with = levels.iter().position(|(_, t)| t.well_clear.is_some());
+        for (k, (_, t)) in levels.iter().enumerate() {
+            match (t.well_clear, with) {
+                (None, Some(j)) => {
+                    return Err(AlerterError::WellClearOnSome {
+                        field: LEVEL_WELL_CLEAR[k],
+                        other: LEVEL_WELL_CLEAR[j],
+                    });
+                }
+                (Some(c), _) => {
+                    for (i, x) in [c.horizontal, c.vertical].into_iter().enumerate() {
+                        if !(x.is_finite() && x > 0.0 && x <= MAX_CYLINDER_SIZE) {
+                            return Err(AlerterError::OutOfRange {
+                                field: WELL_CLEAR[k][i],
+                                value: x,
+                                expected: "in (0, 1e5] m",
+                            });
+                        }
+                    }
+                }
+                (None, None) => {}
+            }
+        }
         for k in 1..3 {
             let (a, b) = (levels[k - 1].1, levels[k].1);
+            if let (Some(ca), Some(cb)) = (a.well_clear, b.well_clear) {
+                let pairs = [(cb.horizontal, ca.horizontal), (cb.vertical, ca.vertical)];
+                for (i, (x, before)) in pairs.into_iter().enumerate() {
+                    if x > before {
+                        return Err(AlerterError::OutOfOrder {
+                            field: WELL_CLEAR[k][i],
+                            value: x,
+                            before: WELL_CLEAR[k - 1][i],
+                            before_value: before,
+                        });
+                    }
+                }
+            }
             if b.volume_scale > a.volume_scale {
                 return Err(AlerterError::OutOfOrder {
                     field: SCALE[k],
@@ -223,21 +327,37 @@ impl Alerter {
         Ok(())
     }
 
+    /// A level's thresholds (`None` for [`AlertLevel::None`]).
+    pub fn threshold(&self, level: AlertLevel) -> Option<AlertThreshold> {
+        match level {
+            AlertLevel::None => None,
+            AlertLevel::Preventive => Some(self.preventive),
+            AlertLevel::Corrective => Some(self.corrective),
+            AlertLevel::Warning => Some(self.warning),
+        }
+    }
+
     /// The plan configuration whose conflict test is `level`'s condition
-    /// for a velocity: radius `volume_scale` × R_p, horizon the alerting
-    /// time (the other fields of `cfg` kept). `None` for
-    /// [`AlertLevel::None`].
+    /// for a velocity against a sphere: radius `volume_scale` × R_p,
+    /// horizon the alerting time (the other fields of `cfg` kept). `None`
+    /// for [`AlertLevel::None`]. (Against UAVs under a well-clear volume
+    /// the condition is the cylinder's: [`Alerter::body_alert`].)
     pub fn level_config(&self, level: AlertLevel, cfg: &PlanConfig) -> Option<PlanConfig> {
-        let t = match level {
-            AlertLevel::None => return None,
-            AlertLevel::Preventive => self.preventive,
-            AlertLevel::Corrective => self.corrective,
-            AlertLevel::Warning => self.warning,
-        };
+        let t = self.threshold(level)?;
         Some(PlanConfig {
             margin: cfg.inflate() * t.volume_scale - 1.0,
             horizon: t.alerting_time,
             ..*cfg
+        })
+    }
+
+    /// The bands' volumes whose conflict test is `level`'s condition: the
+    /// spheres of [`Alerter::level_config`] and the level's cylinder.
+    pub(super) fn level_volumes(&self, level: AlertLevel, cfg: &PlanConfig) -> Option<Volumes> {
+        let c = self.level_config(level, cfg)?;
+        Some(Volumes {
+            well_clear: self.threshold(level)?.well_clear,
+            ..Volumes::spheres(&c)
         })
     }
 
@@ -252,8 +372,13 @@ impl Alerter {
         cfg: &PlanConfig,
     ) -> Option<(AlertLevel, f64)> {
         let rp = (body.radius() + own.radius) * cfg.inflate();
-        let d2 = (body.position() - own.state.position).norm_squared();
+        let los = body.position() - own.state.position;
+        let d2 = los.norm_squared();
+        let rel = velocity - body.velocity();
         let holds = |t: &AlertThreshold| -> Option<f64> {
+            if let Some(c) = t.well_clear.filter(|_| body.is_aircraft()) {
+                return c.entry_time(&los, &rel, t.alerting_time);
+            }
             let r = rp * t.volume_scale;
             if d2 < r * r {
                 return Some(0.0);
@@ -405,7 +530,20 @@ mod tests {
             };
             let o = own(50.0 + 100.0 * rnd());
             let v = o.state.velocity();
-            let base = Alerter::default();
+            // every other encounter a UAV under well-clear cylinders
+            let cylinders = rnd() < 0.5;
+            let b = PlainBody {
+                is_uav: cylinders,
+                ..b
+            };
+            let base = if cylinders {
+                Alerter::default().with_well_clear(Cylinder {
+                    horizontal: 200.0 + 1_500.0 * rnd(),
+                    vertical: 30.0 + 150.0 * rnd(),
+                })
+            } else {
+                Alerter::default()
+            };
             let l0 = base.body_alert(&o, &v, &b, &CFG).map(|x| x.0);
             let grow = 1.0 + rnd();
             let mut bigger = [base; 6];
@@ -418,6 +556,20 @@ mod tests {
             bigger[5].warning.volume_scale *= grow;
             bigger[5].corrective.volume_scale *= grow;
             bigger[5].preventive.volume_scale *= grow;
+            if cylinders {
+                // the cylinders' sizes instead of the spheres'
+                let g = |c: Option<Cylinder>, h: f64, v: f64| {
+                    c.map(|c| Cylinder {
+                        horizontal: c.horizontal * h,
+                        vertical: c.vertical * v,
+                    })
+                };
+                bigger[0].preventive.well_clear = g(base.preventive.well_clear, grow, 1.0);
+                bigger[2].preventive.well_clear = g(base.preventive.well_clear, 1.0, grow);
+                bigger[5].preventive.well_clear = g(base.preventive.well_clear, grow, grow);
+                bigger[5].corrective.well_clear = g(base.corrective.well_clear, grow, grow);
+                bigger[5].warning.well_clear = g(base.warning.well_clear, grow, grow);
+            }
             for a in bigger {
                 assert_eq!(a.validate(), Ok(()));
                 let l = a.body_alert(&o, &v, &b, &CFG).map(|x| x.0);
@@ -472,6 +624,7 @@ mod tests {
         let field = |a: Alerter| match a.validate() {
             Err(AlerterError::OutOfRange { field, .. }) => ("range", field),
             Err(AlerterError::OutOfOrder { field, .. }) => ("order", field),
+            Err(AlerterError::WellClearOnSome { field, .. }) => ("some", field),
             Ok(()) => ("ok", ""),
         };
         let mut a = ok;
@@ -489,5 +642,88 @@ mod tests {
         let mut a = ok;
         a.corrective.volume_scale = 2.0;
         assert_eq!(field(a), ("order", "corrective.volume_scale"));
+        // the well-clear cylinders
+        let wc = ok.with_well_clear(WC);
+        assert_eq!(wc.validate(), Ok(()));
+        let mut a = wc;
+        a.corrective.well_clear = None;
+        assert_eq!(field(a), ("some", "corrective.well_clear"));
+        let mut a = ok;
+        a.warning.well_clear = Some(WC);
+        assert_eq!(field(a), ("some", "preventive.well_clear"));
+        for (v, _) in [(0.0, 0), (-1.0, 0), (f64::NAN, 0), (1.0e5 + 1.0, 0)] {
+            let mut a = wc;
+            a.warning.well_clear = Some(Cylinder {
+                horizontal: v,
+                ..WC
+            });
+            assert_eq!(field(a), ("range", "warning.well_clear.horizontal"), "{v}");
+            let mut a = wc;
+            a.preventive.well_clear = Some(Cylinder { vertical: v, ..WC });
+            assert_eq!(field(a), ("range", "preventive.well_clear.vertical"), "{v}");
+        }
+        let mut a = wc;
+        a.warning.well_clear = Some(Cylinder {
+            horizontal: WC.horizontal + 1.0,
+            ..WC
+        });
+        assert_eq!(field(a), ("order", "warning.well_clear.horizontal"));
+        let mut a = wc;
+        a.corrective.well_clear = Some(Cylinder {
+            vertical: WC.vertical * 1.6,
+            ..WC
+        });
+        assert_eq!(field(a), ("order", "corrective.well_clear.vertical"));
+    }
+
+    /// DO-365's well-clear, 4 000 ft by 450 ft.
+    const WC: Cylinder = Cylinder {
+        horizontal: 1219.2,
+        vertical: 137.16,
+    };
+
+    fn uav(p: [f64; 3], v: [f64; 3]) -> PlainBody {
+        PlainBody {
+            id: 2,
+            position: Vector3::from(p),
+            velocity: Vector3::from(v),
+            radius: 5.0,
+            is_uav: true,
+            intent: None,
+        }
+    }
+
+    #[test]
+    fn a_uav_is_alerted_against_by_the_well_clear_cylinders() {
+        // closing at 100 m/s with the other UAV 100 m above: the
+        // cylinders are entered (horizontally) at (d − 1 219.2)/100 s
+        let a = Alerter::default().with_well_clear(WC);
+        let o = own(100.0);
+        let v = o.state.velocity();
+        let at = |d: f64, dz: f64| a.body_alert(&o, &v, &uav([d, 0.0, dz], [0.0; 3]), &CFG);
+        let (l, t) = at(6_000.0, 100.0).unwrap();
+        assert_eq!(l, AlertLevel::Corrective);
+        assert!((t - 47.808).abs() < 1e-9, "{t}");
+        assert_eq!(at(6_800.0, 100.0), None);
+        let (l, t) = at(3_500.0, 100.0).unwrap();
+        assert_eq!(l, AlertLevel::Warning);
+        assert!((t - 22.808).abs() < 1e-9, "{t}");
+        // 180 m above: only the preventive cylinder (213.4 m tall) holds
+        let (l, t) = at(3_500.0, 180.0).unwrap();
+        assert_eq!(l, AlertLevel::Preventive);
+        assert!((t - 22.808).abs() < 1e-9, "{t}");
+        // 250 m above: none, although the spheres would alert far sooner
+        // (R_p is 10 m here, so they do not: the cylinder is what counts)
+        assert_eq!(at(3_500.0, 250.0), None);
+        // inside the cylinder: lost, whatever the velocity
+        assert_eq!(at(1_000.0, 100.0), Some((AlertLevel::Warning, 0.0)));
+        let away = a.body_alert(&o, &-v, &uav([1_000.0, 0.0, 100.0], [0.0; 3]), &CFG);
+        assert_eq!(away, Some((AlertLevel::Warning, 0.0)));
+        // an obstacle keeps its sphere: the head-on case of the spheres
+        let (l, t) = a
+            .body_alert(&o, &v, &body(5_560.0, 0.0, 0.0), &CFG)
+            .unwrap();
+        assert_eq!(l, AlertLevel::Preventive);
+        assert!((t - 54.85).abs() < 1e-9, "{t}");
     }
 }

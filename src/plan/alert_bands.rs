@@ -8,8 +8,10 @@
 //!
 //! A level's condition for a velocity is the conflict test of its
 //! [`super::Alerter::level_config`] (what [`super::bands`] computes
-//! exactly), raised to the level of any body whose volume the UAV is
-//! already inside (that level holds whatever the velocity). The three
+//! exactly) — against UAVs under a well-clear volume the level's cylinder
+//! ([`super::Cylinder::conflict`], whose edges `bands` finds as exactly) —
+//! raised to the level of any body whose volume the UAV is already inside
+//! (that level holds whatever the velocity). The three
 //! partitions are exact, so the labels are: between two consecutive edges
 //! of any of them the label is constant, found at the midpoint.
 //!
@@ -23,9 +25,8 @@
 //! (the test asks for closing), so recovery also means regaining
 //! separation.
 
-use super::{
-    AlertLevel, Alerter, Band, Body, Own, PlanConfig, flight_path_bands, heading_bands, speed_bands,
-};
+use super::bands::{Volumes, flight_path_bands_in, heading_bands_in, speed_bands_in};
+use super::{AlertLevel, Alerter, Band, Body, Own, PlanConfig};
 
 /// An interval of a band kind's variable (rad, or m/s) and the alert level
 /// flying it reaches.
@@ -83,38 +84,35 @@ pub fn alert_bands<B: Body>(
     let mut floor = AlertLevel::None;
     for b in bodies {
         let rp = (b.radius() + own.radius) * cfg.inflate();
-        let d2 = (b.position() - own.state.position).norm_squared();
+        let los = b.position() - own.state.position;
         for (level, t) in alerter.levels() {
             let r = rp * t.volume_scale;
-            if d2 < r * r {
+            let inside = match t.well_clear.filter(|_| b.is_aircraft()) {
+                Some(c) => c.contains(&los),
+                None => los.norm_squared() < r * r,
+            };
+            if inside {
                 floor = floor.max(level);
             }
         }
     }
-    let kind = |f: &dyn Fn(&PlanConfig) -> Vec<Band>| -> LevelBands {
+    let volumes = |l: AlertLevel| alerter.level_volumes(l, cfg).expect("an alerting level");
+    let kind = |f: &dyn Fn(&Volumes) -> Vec<Band>| -> LevelBands {
         let parts: Vec<(AlertLevel, Vec<Band>)> = AlertLevel::ALERTS
             .iter()
-            .map(|&l| {
-                let c = alerter.level_config(l, cfg).expect("an alerting level");
-                (l, f(&c))
-            })
+            .map(|&l| (l, f(&volumes(l))))
             .collect();
         let bands = label(&parts, floor);
         let recovery = bands
             .iter()
             .all(|b| b.level >= AlertLevel::Corrective)
-            .then(|| {
-                let c = alerter
-                    .level_config(AlertLevel::Corrective, cfg)
-                    .expect("an alerting level");
-                recovery(&c, f)
-            });
+            .then(|| recovery(&volumes(AlertLevel::Corrective), f));
         LevelBands { bands, recovery }
     };
     AlertBands {
-        heading: kind(&|c| heading_bands(own, bodies, c)),
-        flight_path: kind(&|c| flight_path_bands(own, bodies, c)),
-        speed: kind(&|c| speed_bands(own, bodies, c, min_speed, max_speed)),
+        heading: kind(&|v| heading_bands_in(own, bodies, v)),
+        flight_path: kind(&|v| flight_path_bands_in(own, bodies, v)),
+        speed: kind(&|v| speed_bands_in(own, bodies, v, min_speed, max_speed)),
     }
 }
 
@@ -156,10 +154,10 @@ fn label(parts: &[(AlertLevel, Vec<Band>)], floor: AlertLevel) -> Vec<LevelBand>
     out
 }
 
-/// The recovery bands of one kind under the corrective configuration `c`.
-fn recovery(c: &PlanConfig, f: &dyn Fn(&PlanConfig) -> Vec<Band>) -> (f64, Vec<Band>) {
+/// The recovery bands of one kind under the corrective volumes `c`.
+fn recovery(c: &Volumes, f: &dyn Fn(&Volumes) -> Vec<Band>) -> (f64, Vec<Band>) {
     let at = |h: f64| {
-        f(&PlanConfig { horizon: h, ..*c })
+        f(&Volumes { horizon: h, ..*c })
             .into_iter()
             .filter(|b| b.free)
             .collect::<Vec<_>>()
@@ -231,53 +229,110 @@ mod tests {
 
     #[test]
     fn labels_agree_with_the_alerter_on_sampled_headings() {
-        // random scenes: every heading sampled 0.05° away from a label's
-        // edge has the level the alerter gives that velocity
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let seen = check_labels(&Alerter::default(), false, 0x2545_f491_4f6c_dd1d, true);
+        // every level occurs
+        assert!(seen.iter().all(|&n| n > 1_000), "{seen:?}");
+    }
+
+    /// The same with every other body a UAV under well-clear cylinders
+    /// (DO-365's shape, 600 m by 60 m), on all three kinds.
+    #[test]
+    fn labels_agree_with_the_alerter_under_well_clear_cylinders() {
+        let a = Alerter::default().with_well_clear(crate::plan::Cylinder {
+            horizontal: 600.0,
+            vertical: 60.0,
+        });
+        let seen = check_labels(&a, true, 0x9e37_79b9_7f4a_7c15, false);
+        assert!(seen.iter().all(|&n| n > 1_000), "{seen:?}");
+    }
+
+    /// Random scenes: every heading (and, unless `headings_only`,
+    /// flight-path angle and speed) sampled away from a label's edge has
+    /// the level the alerter gives that velocity; returns how many samples
+    /// had each level.
+    fn check_labels(a: &Alerter, uavs: bool, seed: u64, headings_only: bool) -> [usize; 4] {
+        // 0.05° steps and 0.01 m/s
+        let mut seed = seed;
         let mut rnd = move || {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        let a = Alerter::default();
         let mut seen = [0usize; 4];
+        let step = 0.05f64.to_radians();
         for _ in 0..150 {
             let o = own(40.0 + 60.0 * rnd(), rnd() * 6.0 - 3.0);
+            let o = Own {
+                state: UavState {
+                    flight_path: if uavs { rnd() * 0.2 - 0.1 } else { 0.0 },
+                    ..o.state
+                },
+                ..o
+            };
             let bodies: Vec<PlainBody> = (0..1 + (rnd() * 6.0) as usize)
-                .map(|_| {
-                    body(
-                        [
-                            rnd() * 6_000.0 - 3_000.0,
-                            rnd() * 6_000.0 - 3_000.0,
-                            rnd() * 100.0 - 50.0,
-                        ],
-                        [rnd() * 60.0 - 30.0, rnd() * 60.0 - 30.0, 0.0],
-                        50.0 + 150.0 * rnd(),
-                    )
+                .map(|i| {
+                    let z = if uavs { 300.0 } else { 100.0 };
+                    PlainBody {
+                        is_uav: uavs && i % 2 == 0,
+                        ..body(
+                            [
+                                rnd() * 6_000.0 - 3_000.0,
+                                rnd() * 6_000.0 - 3_000.0,
+                                rnd() * z - z / 2.0,
+                            ],
+                            [
+                                rnd() * 60.0 - 30.0,
+                                rnd() * 60.0 - 30.0,
+                                if uavs { rnd() * 6.0 - 3.0 } else { 0.0 },
+                            ],
+                            50.0 + 150.0 * rnd(),
+                        )
+                    }
                 })
                 .collect();
-            let ab = alert_bands(&o, &bodies, &CFG, &a, 20.0, 120.0);
-            let edge = 0.05f64.to_radians();
-            for k in 0..7200 {
-                let psi = -std::f64::consts::PI + (k as f64 + 0.5) * (0.05f64).to_radians();
-                let Some(b) = ab.heading.bands.iter().find(|b| b.lo <= psi && psi < b.hi) else {
-                    panic!("{psi} outside every band");
+            let (smin, smax) = (20.0, 120.0);
+            let ab = alert_bands(&o, &bodies, &CFG, a, smin, smax);
+            let mut check = |bands: &[LevelBand], x: f64, edge: f64, s: UavState| {
+                let Some(b) = bands.iter().find(|b| b.lo <= x && x < b.hi) else {
+                    panic!("{x} outside every band");
                 };
-                if psi - b.lo < edge || b.hi - psi < edge {
-                    continue;
+                if x - b.lo < edge || b.hi - x < edge {
+                    return;
                 }
+                let want = level_of(a, &o, &bodies, &s.velocity());
+                assert_eq!(b.level, want, "at {x}: {bands:?}");
+                seen[want.number() as usize] += 1;
+            };
+            for k in 0..7200 {
+                let psi = -std::f64::consts::PI + (k as f64 + 0.5) * step;
                 let s = UavState {
                     heading: psi,
                     ..o.state
                 };
-                let want = level_of(&a, &o, &bodies, &s.velocity());
-                assert_eq!(b.level, want, "heading {psi}: {:?}", ab.heading.bands);
-                seen[want.number() as usize] += 1;
+                check(&ab.heading.bands, psi, step, s);
+            }
+            if headings_only {
+                continue;
+            }
+            for k in 0..3600 {
+                let phi = -std::f64::consts::FRAC_PI_2 + (k as f64 + 0.5) * step;
+                let s = UavState {
+                    flight_path: phi,
+                    ..o.state
+                };
+                check(&ab.flight_path.bands, phi, step, s);
+            }
+            for k in 0..10_000 {
+                let sp = smin + (k as f64 + 0.5) * 0.01;
+                let s = UavState {
+                    speed: sp,
+                    ..o.state
+                };
+                check(&ab.speed.bands, sp, 0.01, s);
             }
         }
-        // every level occurs
-        assert!(seen.iter().all(|&n| n > 1_000), "{seen:?}");
+        seen
     }
 
     #[test]

@@ -36,7 +36,48 @@
 
 use nalgebra::Vector3;
 
-use super::{Body, Own, PlanConfig, conflict_time};
+use super::{Body, Cylinder, Own, PlanConfig, conflict_time};
+
+mod cylinder_edges;
+
+/// The conflict test the bands partition by, per body: the sphere of
+/// `inflate` × the summed radii (the guidance's test), or, for another
+/// UAV when `well_clear` is set, the well-clear cylinder between centres
+/// ([`Cylinder::conflict`]); contact within `horizon` s either way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Volumes {
+    pub inflate: f64,
+    pub horizon: f64,
+    pub well_clear: Option<Cylinder>,
+}
+
+impl Volumes {
+    /// The guidance's spheres at `cfg`'s margin and horizon.
+    pub fn spheres(cfg: &PlanConfig) -> Self {
+        Volumes {
+            inflate: cfg.inflate(),
+            horizon: cfg.horizon,
+            well_clear: None,
+        }
+    }
+
+    /// The cylinder `body` is judged by, if any.
+    pub fn cylinder_for(&self, body: &impl Body) -> Option<Cylinder> {
+        self.well_clear.filter(|_| body.is_aircraft())
+    }
+
+    /// `own` flying `velocity` is in conflict with `body`.
+    pub fn conflict(&self, own: &Own, velocity: &Vector3<f64>, body: &impl Body) -> bool {
+        match self.cylinder_for(body) {
+            Some(c) => c.conflict(
+                &(body.position() - own.state.position),
+                &(velocity - body.velocity()),
+                self.horizon,
+            ),
+            None => conflict_time(own, velocity, body, self.inflate, self.horizon).is_some(),
+        }
+    }
+}
 
 /// An interval of a band's variable (rad for angles, m/s for speed) and
 /// whether flying any value inside it is conflict-free.
@@ -81,32 +122,12 @@ pub fn bands<B: Body>(
 
 /// The heading bands (rad, on [−π, π)).
 pub fn heading_bands<B: Body>(own: &Own, bodies: &[B], cfg: &PlanConfig) -> Vec<Band> {
-    let (s, phi) = (own.state.speed, own.state.flight_path);
-    let circle = Circle {
-        c0: Vector3::new(0.0, 0.0, s * phi.sin()),
-        e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
-        e2: Vector3::new(0.0, s * phi.cos(), 0.0),
-    };
-    circle_bands(
-        own,
-        bodies,
-        cfg,
-        &circle,
-        -std::f64::consts::PI,
-        std::f64::consts::PI,
-    )
+    heading_bands_in(own, bodies, &Volumes::spheres(cfg))
 }
 
 /// The flight-path angle bands (rad, on [−π/2, π/2]).
 pub fn flight_path_bands<B: Body>(own: &Own, bodies: &[B], cfg: &PlanConfig) -> Vec<Band> {
-    let (s, psi) = (own.state.speed, own.state.heading);
-    let circle = Circle {
-        c0: Vector3::zeros(),
-        e1: Vector3::new(s * psi.cos(), s * psi.sin(), 0.0),
-        e2: Vector3::new(0.0, 0.0, s),
-    };
-    let h = std::f64::consts::FRAC_PI_2;
-    circle_bands(own, bodies, cfg, &circle, -h, h)
+    flight_path_bands_in(own, bodies, &Volumes::spheres(cfg))
 }
 
 /// The speed bands (m/s, on `[min_speed, max_speed]`) along the current
@@ -118,11 +139,61 @@ pub fn speed_bands<B: Body>(
     min_speed: f64,
     max_speed: f64,
 ) -> Vec<Band> {
+    speed_bands_in(own, bodies, &Volumes::spheres(cfg), min_speed, max_speed)
+}
+
+/// [`heading_bands`] under `vol`'s volumes.
+pub(super) fn heading_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
+    let (s, phi) = (own.state.speed, own.state.flight_path);
+    let circle = Circle {
+        c0: Vector3::new(0.0, 0.0, s * phi.sin()),
+        e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
+        e2: Vector3::new(0.0, s * phi.cos(), 0.0),
+    };
+    circle_bands(
+        own,
+        bodies,
+        vol,
+        &circle,
+        -std::f64::consts::PI,
+        std::f64::consts::PI,
+    )
+}
+
+/// [`flight_path_bands`] under `vol`'s volumes.
+pub(super) fn flight_path_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
+    let (s, psi) = (own.state.speed, own.state.heading);
+    let circle = Circle {
+        c0: Vector3::zeros(),
+        e1: Vector3::new(s * psi.cos(), s * psi.sin(), 0.0),
+        e2: Vector3::new(0.0, 0.0, s),
+    };
+    let h = std::f64::consts::FRAC_PI_2;
+    circle_bands(own, bodies, vol, &circle, -h, h)
+}
+
+/// [`speed_bands`] under `vol`'s volumes.
+pub(super) fn speed_bands_in<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    vol: &Volumes,
+    min_speed: f64,
+    max_speed: f64,
+) -> Vec<Band> {
     let d = own.state.velocity().normalize();
     let velocity = |s: f64| d * s;
     let mut edges = Edges::with_capacity(bodies.len());
     for body in bodies {
-        let (l, u, c, h) = terms(own, body, cfg);
+        if let Some(cyl) = vol.cylinder_for(body) {
+            let p = body.position() - own.state.position;
+            let u = body.velocity();
+            // w = σ d − u, each component linear in σ
+            let w = [0, 1, 2].map(|i| [-u[i], d[i]]);
+            cylinder_edges::edges::<cylinder_edges::OnLine>(&p, &w, &cyl, vol.horizon, &mut edges);
+            edges.end_body();
+            continue;
+        }
+        let (l, u, c, h) = terms(own, body, vol);
         // w = σ d − u: b and |w|² as polynomials in σ (low to high)
         let b = [-l.dot(&u), l.dot(&d)];
         let w2 = [u.norm_squared(), -2.0 * d.dot(&u), 1.0];
@@ -143,7 +214,7 @@ pub fn speed_bands<B: Body>(
         }
         edges.end_body();
     }
-    merge(own, bodies, cfg, &velocity, min_speed, max_speed, &edges)
+    merge(own, bodies, vol, &velocity, min_speed, max_speed, &edges)
 }
 
 /// `v(α) = c0 + e1 cos α + e2 sin α`.
@@ -190,16 +261,16 @@ fn trig_slope(t: &Trig, a: f64) -> f64 {
 }
 
 /// The body's LOS, velocity, `c = ρ² − R_p²` and the horizon.
-fn terms(own: &Own, body: &impl Body, cfg: &PlanConfig) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
+fn terms(own: &Own, body: &impl Body, vol: &Volumes) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
     let l = body.position() - own.state.position;
-    let r = (body.radius() + own.radius) * cfg.inflate();
-    (l, body.velocity(), l.norm_squared() - r * r, cfg.horizon)
+    let r = (body.radius() + own.radius) * vol.inflate;
+    (l, body.velocity(), l.norm_squared() - r * r, vol.horizon)
 }
 
 fn circle_bands<B: Body>(
     own: &Own,
     bodies: &[B],
-    cfg: &PlanConfig,
+    vol: &Volumes,
     circle: &Circle,
     lo: f64,
     hi: f64,
@@ -212,10 +283,25 @@ fn circle_bands<B: Body>(
     let (n1, n2) = (circle.e1 / radius, circle.e2 / radius);
     let mut edges = Edges::with_capacity(bodies.len());
     for body in bodies {
-        let (l, u, c, h) = terms(own, body, cfg);
-        let a = circle.c0 - u;
         // t = tan(α/2) misses α = π
         edges.push(std::f64::consts::PI);
+        if let Some(cyl) = vol.cylinder_for(body) {
+            let p = body.position() - own.state.position;
+            let a = circle.c0 - body.velocity();
+            // w(α) = a + e1 cos α + e2 sin α, per component
+            let w = [0, 1, 2].map(|i| [a[i], circle.e1[i], circle.e2[i]]);
+            cylinder_edges::edges::<cylinder_edges::OnCircle>(
+                &p,
+                &w,
+                &cyl,
+                vol.horizon,
+                &mut edges,
+            );
+            edges.end_body();
+            continue;
+        }
+        let (l, u, c, h) = terms(own, body, vol);
+        let a = circle.c0 - u;
         // |w| on the circle lies between these (a = in-plane + normal)
         let in_plane = (a.dot(&n1).powi(2) + a.dot(&n2).powi(2)).sqrt();
         let normal2 = (a.norm_squared() - in_plane * in_plane).max(0.0);
@@ -264,7 +350,7 @@ fn circle_bands<B: Body>(
         }
         edges.end_body();
     }
-    merge(own, bodies, cfg, &velocity, lo, hi, &edges)
+    merge(own, bodies, vol, &velocity, lo, hi, &edges)
 }
 
 /// Every body's candidate edges, in one buffer: body `i`'s are
@@ -301,13 +387,12 @@ impl Edges {
 fn merge<B: Body>(
     own: &Own,
     bodies: &[B],
-    cfg: &PlanConfig,
+    vol: &Volumes,
     velocity: &dyn Fn(f64) -> Vector3<f64>,
     lo: f64,
     hi: f64,
     edges: &Edges,
 ) -> Vec<Band> {
-    let inflate = cfg.inflate();
     let mut conflicts: Vec<(f64, f64)> = Vec::new();
     let mut cuts: Vec<f64> = Vec::new();
     for (i, body) in bodies.iter().enumerate() {
@@ -325,7 +410,7 @@ fn merge<B: Body>(
             } else {
                 2.0 * w[0].abs() + 1.0
             };
-            if conflict_time(own, &velocity(mid), body, inflate, cfg.horizon).is_some() {
+            if vol.conflict(own, &velocity(mid), body) {
                 match conflicts.last_mut() {
                     Some(last) if last.1 == w[0] => last.1 = w[1],
                     _ => conflicts.push((w[0], w[1])),
@@ -741,7 +826,8 @@ mod tests {
     /// 0.01 m/s.
     #[test]
     fn bands_agree_with_dense_sampling() {
-        let (checked, blocked) = check_against_sampling(0x9e37_79b9_7f4a_7c15, 300, 60.0, 2500.0);
+        let (checked, blocked) =
+            check_against_sampling(0x9e37_79b9_7f4a_7c15, 300, 60.0, 2500.0, None);
         // the cases must exercise both verdicts
         assert!(
             checked > 1_000_000 && blocked > 10_000,
@@ -759,7 +845,7 @@ mod tests {
             (0x2545_f491_4f6c_dd1d, 20.0),
             (0x1405_7b7e_f767_814f, 600.0),
         ] {
-            let (checked, blocked) = check_against_sampling(seed, 150, horizon, 6000.0);
+            let (checked, blocked) = check_against_sampling(seed, 150, horizon, 6000.0, None);
             assert!(
                 checked > 500_000 && blocked > 5_000,
                 "horizon {horizon}: {checked} checked, {blocked} blocked"
@@ -783,16 +869,44 @@ mod tests {
         assert!(far > 100 && unbound > 100, "{far} far, {unbound} unbound");
     }
 
+    /// The same with every other body a UAV judged by a well-clear
+    /// cylinder (its own edges, `cylinder_edges`): a wide flat one, some
+    /// bodies starting inside it, and a tall narrow one, at the 60 s and
+    /// the 20 s horizons.
+    #[test]
+    fn cylinder_bands_agree_with_dense_sampling() {
+        for (seed, horizon, h, v) in [
+            (0x3c6e_f372_fe94_f82b, 60.0, 600.0, 80.0),
+            (0xa54f_f53a_5f1d_36f1, 20.0, 200.0, 400.0),
+        ] {
+            let cyl = Cylinder {
+                horizontal: h,
+                vertical: v,
+            };
+            let (checked, blocked) = check_against_sampling(seed, 150, horizon, 3000.0, Some(cyl));
+            assert!(
+                checked > 500_000 && blocked > 5_000,
+                "{cyl:?}: {checked} checked, {blocked} blocked"
+            );
+        }
+    }
+
     /// `cases` random states against 1–20 moving bodies within
-    /// `max_distance` of the UAV: every sampled verdict away from the band
+    /// `max_distance` of the UAV (every other one a UAV judged by
+    /// `well_clear`, when set): every sampled verdict away from the band
     /// edges is its band's; returns the samples checked and blocked.
     fn check_against_sampling(
         seed: u64,
         cases: usize,
         horizon: f64,
         max_distance: f64,
+        well_clear: Option<Cylinder>,
     ) -> (usize, usize) {
         let cfg = PlanConfig { horizon, ..CFG };
+        let vol = Volumes {
+            well_clear,
+            ..Volumes::spheres(&cfg)
+        };
         let mut rng = Rng(seed);
         let mut checked = 0usize;
         let mut blocked = 0usize;
@@ -819,15 +933,29 @@ mod tests {
                         s * vel.cos() * vaz.sin(),
                         s * vel.sin(),
                     ];
-                    body(i as u64 + 1, p, v, rng.range(5.0, 120.0))
+                    PlainBody {
+                        is_uav: well_clear.is_some() && i % 2 == 0,
+                        ..body(i as u64 + 1, p, v, rng.range(5.0, 120.0))
+                    }
                 })
                 .collect();
             let (smin, smax) = (10.0, 100.0);
-            let all = bands(&o, &bodies, &cfg, smin, smax);
+            let all = Bands {
+                heading: heading_bands_in(&o, &bodies, &vol),
+                flight_path: flight_path_bands_in(&o, &bodies, &vol),
+                speed: speed_bands_in(&o, &bodies, &vol, smin, smax),
+            };
+            if well_clear.is_none() {
+                assert_eq!(all, bands(&o, &bodies, &cfg, smin, smax));
+            }
             let conflict = |v: Vector3<f64>| {
-                bodies
-                    .iter()
-                    .any(|b| conflict_time(&o, &v, b, cfg.inflate(), cfg.horizon).is_some())
+                bodies.iter().any(|b| {
+                    if vol.cylinder_for(b).is_some() {
+                        vol.conflict(&o, &v, b)
+                    } else {
+                        conflict_time(&o, &v, b, cfg.inflate(), cfg.horizon).is_some()
+                    }
+                })
             };
             let (s, psi, phi) = (o.state.speed, o.state.heading, o.state.flight_path);
             let step = 0.05f64.to_radians();

@@ -31,6 +31,13 @@ pub trait Body {
     fn radius(&self) -> f64;
     /// It is a UAV that avoids too (its side must agree with ours).
     fn is_uav(&self) -> bool;
+    /// It is a UAV, avoiding or not: the well-clear volume
+    /// ([`super::Cylinder`]) applies between UAVs. By default
+    /// [`Body::is_uav`]; a UAV that does not avoid is an obstacle to the
+    /// planner but still an aircraft to the alerter.
+    fn is_aircraft(&self) -> bool {
+        self.is_uav()
+    }
     /// The manoeuvre it announced, if it avoids something.
     fn intent(&self) -> Option<Maneuver>;
 }

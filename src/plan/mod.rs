@@ -19,7 +19,7 @@
 //!   angle and speed, exactly from the collision cone (DAIDALUS's
 //!   guidance bands), with the same conflict test as the escape;
 //! - [`Alerter`] ([`AlertLevel`]): DAIDALUS's three-level alerter on the
-//!   same conflict test; [`alert_bands`]: the bands labelled with the
+//!   same conflict test, or against UAVs on a well-clear [`Cylinder`]; [`alert_bands`]: the bands labelled with the
 //!   level each reaches, and recovery bands when none is below corrective;
 //! - [`gain_for`] with [`GainPolicy`]: the navigation gain a new
 //!   manoeuvre flies, from the encounter's bounds.
@@ -35,15 +35,20 @@ mod alert;
 mod alert_bands;
 mod bands;
 mod body;
+mod cylinder;
 mod escape;
 mod gain;
 mod pair;
 mod search;
 
-pub use alert::{AlertLevel, AlertThreshold, Alerter, AlerterError, BodyAlert, MAX_ALERTING_TIME};
+pub use alert::{
+    AlertLevel, AlertThreshold, Alerter, AlerterError, BodyAlert, MAX_ALERTING_TIME,
+    PREVENTIVE_VERTICAL_RATIO,
+};
 pub use alert_bands::{AlertBands, LevelBand, LevelBands, alert_bands};
 pub use bands::{Band, Bands, bands, flight_path_bands, heading_bands, speed_bands};
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
+pub use cylinder::{Cylinder, MAX_CYLINDER_SIZE};
 pub use escape::{Escape, EscapeGrid, escape, escape_is_due};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};

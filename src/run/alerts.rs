@@ -56,6 +56,18 @@ pub struct AlerterSettings {
     pub volume_scale: PerLevel<f64>,
     /// Each level's alerting time, s.
     pub alerting_time_s: PerLevel<f64>,
+    /// Each level's well-clear cylinder against UAVs, m (`null`: spheres
+    /// against UAVs too).
+    pub well_clear_m: Option<PerLevel<CylinderM>>,
+}
+
+/// A well-clear cylinder as reported, m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct CylinderM {
+    /// Its radius, m.
+    pub horizontal_m: f64,
+    /// Its half-height, m.
+    pub vertical_m: f64,
 }
 
 impl AlerterSettings {
@@ -72,6 +84,19 @@ impl AlerterSettings {
                 corrective: a.corrective.alerting_time,
                 warning: a.warning.alerting_time,
             },
+            well_clear_m: (|| {
+                let m = |t: crate::plan::AlertThreshold| {
+                    t.well_clear.map(|c| CylinderM {
+                        horizontal_m: c.horizontal,
+                        vertical_m: c.vertical,
+                    })
+                };
+                Some(PerLevel {
+                    preventive: m(a.preventive)?,
+                    corrective: m(a.corrective)?,
+                    warning: m(a.warning)?,
+                })
+            })(),
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::sim::{
 mod alerts;
 mod events;
 use alerts::AlertLog;
-pub use alerts::{AlertSummary, AlerterSettings, PerLevel};
+pub use alerts::{AlertSummary, AlerterSettings, CylinderM, PerLevel};
 pub use events::EventSummary;
 use events::{Bodies, uav_summary};
 

@@ -211,6 +211,12 @@ pub struct WellClearSpec {
 /// preventive 1.5 R_p and 55 s, corrective R_p and 55 s, warning R_p and
 /// 25 s. A more severe level's volume and time may not exceed the level
 /// before it.
+///
+/// Against other UAVs the levels use well-clear cylinders between
+/// centres when the scene sets `verify.well_clear` (or `well_clear:
+/// true` with every level's `well_clear` given): by default the
+/// corrective and warning levels' is `verify.well_clear` and the
+/// preventive one's as wide and 700/450 times as tall (DO-365's shape).
 #[derive(Debug, Clone, PartialEq, Default, Deserialize, Serialize)]
 #[cfg_attr(feature = "schema", derive(schemars::JsonSchema))]
 #[serde(deny_unknown_fields)]
@@ -224,6 +230,10 @@ pub struct AlertingSpec {
     /// Level 3.
     #[serde(default)]
     pub warning: Option<AlertLevelSpec>,
+    /// Judge UAV pairs by well-clear cylinders (default: true when
+    /// `verify.well_clear` is set or a level gives its `well_clear`).
+    #[serde(default)]
+    pub well_clear: Option<bool>,
 }
 
 /// A sensor model as written: every field optional, the perfect sensor's
@@ -275,6 +285,10 @@ pub struct AlertLevelSpec {
     /// would be lost within it.
     #[serde(default)]
     pub alerting_time_s: Option<f64>,
+    /// The level's well-clear cylinder against UAVs (default: from
+    /// `verify.well_clear`, see [`AlertingSpec`]).
+    #[serde(default)]
+    pub well_clear: Option<WellClearSpec>,
 }
 
 /// One UAV.

@@ -491,7 +491,7 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
     config.alerting = f
         .alerting
         .as_ref()
-        .map(alerter)
+        .map(|a| alerter(a, f.verify.as_ref().and_then(|v| v.well_clear.as_ref())))
         .transpose()
         .map_err(|(field, m)| bad("alerting", field, m))?;
     config.bands = f.bands;
@@ -518,20 +518,55 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
 
 /// The `alerting` section, defaults filled in and checked: the field as
 /// written and why, on error.
-fn alerter(spec: &super::AlertingSpec) -> Result<crate::plan::Alerter, (&'static str, String)> {
-    use crate::plan::AlerterError;
-    let d = crate::plan::Alerter::default();
-    let level = |s: &Option<super::AlertLevelSpec>, t: crate::plan::AlertThreshold| {
-        let s = s.clone().unwrap_or_default();
-        crate::plan::AlertThreshold {
+fn alerter(
+    spec: &super::AlertingSpec,
+    verify_well_clear: Option<&super::WellClearSpec>,
+) -> Result<crate::plan::Alerter, (&'static str, String)> {
+    use crate::plan::{AlerterError, Cylinder};
+    const WELL_CLEAR: [&str; 3] = [
+        "preventive.well_clear",
+        "corrective.well_clear",
+        "warning.well_clear",
+    ];
+    let cylinder = |w: &super::WellClearSpec| Cylinder {
+        horizontal: w.horizontal_m,
+        vertical: w.vertical_m,
+    };
+    let specs =
+        [&spec.preventive, &spec.corrective, &spec.warning].map(|s| s.clone().unwrap_or_default());
+    let given = specs.iter().position(|s| s.well_clear.is_some());
+    let on = spec
+        .well_clear
+        .unwrap_or(verify_well_clear.is_some() || given.is_some());
+    let mut d = crate::plan::Alerter::default();
+    if on {
+        match verify_well_clear {
+            Some(w) => d = d.with_well_clear(cylinder(w)),
+            None => {
+                if let Some(k) = specs.iter().position(|s| s.well_clear.is_none()) {
+                    return Err((
+                        WELL_CLEAR[k],
+                        "needed: no verify.well_clear to derive it from".into(),
+                    ));
+                }
+            }
+        }
+    } else if let Some(k) = given {
+        return Err((
+            WELL_CLEAR[k],
+            "set while alerting.well_clear is false".into(),
+        ));
+    }
+    let level =
+        |s: &super::AlertLevelSpec, t: crate::plan::AlertThreshold| crate::plan::AlertThreshold {
             volume_scale: s.volume_scale.unwrap_or(t.volume_scale),
             alerting_time: s.alerting_time_s.unwrap_or(t.alerting_time),
-        }
-    };
+            well_clear: s.well_clear.as_ref().map(cylinder).or(t.well_clear),
+        };
     let a = crate::plan::Alerter {
-        preventive: level(&spec.preventive, d.preventive),
-        corrective: level(&spec.corrective, d.corrective),
-        warning: level(&spec.warning, d.warning),
+        preventive: level(&specs[0], d.preventive),
+        corrective: level(&specs[1], d.corrective),
+        warning: level(&specs[2], d.warning),
     };
     // the alerter's fields as the scene file spells them
     let written = |field: &str| -> &'static str {
@@ -541,7 +576,16 @@ fn alerter(spec: &super::AlertingSpec) -> Result<crate::plan::Alerter, (&'static
             "warning.volume_scale" => "warning.volume_scale",
             "preventive.alerting_time" => "preventive.alerting_time_s",
             "corrective.alerting_time" => "corrective.alerting_time_s",
-            _ => "warning.alerting_time_s",
+            "warning.alerting_time" => "warning.alerting_time_s",
+            "preventive.well_clear.horizontal" => "preventive.well_clear.horizontal_m",
+            "corrective.well_clear.horizontal" => "corrective.well_clear.horizontal_m",
+            "warning.well_clear.horizontal" => "warning.well_clear.horizontal_m",
+            "preventive.well_clear.vertical" => "preventive.well_clear.vertical_m",
+            "corrective.well_clear.vertical" => "corrective.well_clear.vertical_m",
+            "warning.well_clear.vertical" => "warning.well_clear.vertical_m",
+            "preventive.well_clear" => "preventive.well_clear",
+            "corrective.well_clear" => "corrective.well_clear",
+            _ => "warning.well_clear",
         }
     };
     match a.validate() {
@@ -562,6 +606,13 @@ fn alerter(spec: &super::AlertingSpec) -> Result<crate::plan::Alerter, (&'static
                 "{value} exceeds {} = {before_value}: a more severe level's volume and \
                  alerting time may not exceed the less severe level's",
                 written(before)
+            ),
+        )),
+        Err(AlerterError::WellClearOnSome { field, other }) => Err((
+            written(field),
+            format!(
+                "not set while {} is: the well-clear volume is every level's or none's",
+                written(other)
             ),
         )),
     }

@@ -373,6 +373,9 @@ impl crate::plan::Body for Neighbor {
     fn is_uav(&self) -> bool {
         self.cooperates()
     }
+    fn is_aircraft(&self) -> bool {
+        self.is_uav
+    }
     fn intent(&self) -> Option<crate::plan::Maneuver> {
         self.intent.map(|i| crate::plan::Maneuver {
             threat: i.threat.to_bits(),

@@ -3,7 +3,8 @@
 //! scene's run, against every body within its sensing range, as the run
 //! had them then; each interval labelled with the alert level it reaches
 //! ([`pn_avoid::plan::alert_bands`], the scene's alerter or, without one,
-//! the default), recovery bands when nothing is below corrective, and the
+//! the default, with the scene's well-clear volume against UAVs when it
+//! has one), recovery bands when nothing is below corrective, and the
 //! figure.
 
 use std::path::Path;
@@ -111,7 +112,16 @@ pub fn bands_command(
         })
         .collect();
     let cfg = scene.config.plan_config();
-    let alerter = scene.config.alerting.unwrap_or_default();
+    let alerter = scene.config.alerting.unwrap_or_else(|| {
+        let d = pn_avoid::plan::Alerter::default();
+        match scene.verify.well_clear {
+            Some(w) => d.with_well_clear(pn_avoid::plan::Cylinder {
+                horizontal: w.horizontal,
+                vertical: w.vertical,
+            }),
+            None => d,
+        }
+    });
     let (min_speed, max_speed) = (bundle.uav.min_speed, bundle.uav.max_speed);
     let labelled = alert_bands(&own, &bodies, &cfg, &alerter, min_speed, max_speed);
     if let Some(file) = plot {
