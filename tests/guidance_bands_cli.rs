@@ -13,16 +13,14 @@ fn bands(at: &str) -> serde_json::Value {
 }
 
 fn bands_with(at: &str, extra: &[&str]) -> serde_json::Value {
+    bands_of("scenes/paper_n165.ron", "uav", at, extra)
+}
+
+/// `pn-avoid bands SCENE --uav UAV --at AT --json EXTRA…`, which must
+/// succeed; its JSON.
+fn bands_of(scene: &str, uav: &str, at: &str, extra: &[&str]) -> serde_json::Value {
     let out = Command::new(BIN)
-        .args([
-            "bands",
-            "scenes/paper_n165.ron",
-            "--uav",
-            "uav",
-            "--at",
-            at,
-            "--json",
-        ])
+        .args(["bands", scene, "--uav", uav, "--at", at, "--json"])
         .args(extra)
         .output()
         .unwrap();
@@ -196,27 +194,7 @@ fn uav_labels_use_the_scene_s_well_clear_volume() {
     // DO-365's well-clear (1 219.2 m wide) the straight-ahead heading
     // enters the cylinder at (6 000 − 1 219.2)/200 = 23.9 s, within the
     // warning's 25 s; the spheres (R_p = 20 m) only at 29.9 s: corrective
-    let labels = |extra: &[&str]| -> serde_json::Value {
-        let out = Command::new(BIN)
-            .args([
-                "bands",
-                "scenes/head_on.ron",
-                "--uav",
-                "west",
-                "--at",
-                "0",
-                "--json",
-            ])
-            .args(extra)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        serde_json::from_slice(&out.stdout).unwrap()
-    };
+    let labels = |extra: &[&str]| bands_of("scenes/head_on.ron", "west", "0", extra);
     let spheres = labels(&[]);
     assert_eq!(
         level_at(&spheres["alert_levels"]["heading_deg"], 0.0),

@@ -304,32 +304,37 @@ mod tests {
                 assert_eq!(b.level, want, "at {x}: {bands:?}");
                 seen[want.number() as usize] += 1;
             };
-            for k in 0..7200 {
-                let psi = -std::f64::consts::PI + (k as f64 + 0.5) * step;
-                let s = UavState {
-                    heading: psi,
-                    ..o.state
-                };
-                check(&ab.heading.bands, psi, step, s);
-            }
-            if headings_only {
-                continue;
-            }
-            for k in 0..3600 {
-                let phi = -std::f64::consts::FRAC_PI_2 + (k as f64 + 0.5) * step;
-                let s = UavState {
-                    flight_path: phi,
-                    ..o.state
-                };
-                check(&ab.flight_path.bands, phi, step, s);
-            }
-            for k in 0..10_000 {
-                let sp = smin + (k as f64 + 0.5) * 0.01;
-                let s = UavState {
-                    speed: sp,
-                    ..o.state
-                };
-                check(&ab.speed.bands, sp, 0.01, s);
+            // (kind, its labels, first sample, step, samples, the state there)
+            type At = fn(UavState, f64) -> UavState;
+            let kinds: [(&[LevelBand], f64, f64, usize, At); 3] = [
+                (
+                    &ab.heading.bands,
+                    -std::f64::consts::PI,
+                    step,
+                    7200,
+                    |s, x| UavState { heading: x, ..s },
+                ),
+                (
+                    &ab.flight_path.bands,
+                    -std::f64::consts::FRAC_PI_2,
+                    step,
+                    3600,
+                    |s, x| UavState {
+                        flight_path: x,
+                        ..s
+                    },
+                ),
+                (&ab.speed.bands, smin, 0.01, 10_000, |s, x| UavState {
+                    speed: x,
+                    ..s
+                }),
+            ];
+            let n = if headings_only { 1 } else { 3 };
+            for &(bands, start, dx, samples, at) in &kinds[..n] {
+                for k in 0..samples {
+                    let x = start + (k as f64 + 0.5) * dx;
+                    check(bands, x, dx, at(o.state, x));
+                }
             }
         }
         seen
