@@ -1,7 +1,9 @@
 //! Guidance bands every step (`SimConfig::bands`, `bands: true` in a
 //! scene): each UAV's `GuidanceBands` are the exact bands of the state the
 //! guidance saw (checked against the closed form of a head-on obstacle),
-//! empty while off or arrived, and computing them changes no flight.
+//! empty while off or arrived, and computing them changes no flight; with
+//! `bands_every` k each UAV's bands are the every-step bands of a step at
+//! most k − 1 old, every UAV updated once in k steps.
 
 use std::path::{Path, PathBuf};
 
@@ -53,7 +55,7 @@ fn blocked(bands: &[Band]) -> Vec<(f64, f64)> {
 #[test]
 fn a_head_on_obstacle_blocks_the_bands_the_geometry_gives() {
     let (world, uav) = head_on(true);
-    let b = &world.get::<GuidanceBands>(uav).unwrap().0;
+    let b = &world.get::<GuidanceBands>(uav).unwrap().bands;
     // R_p = (100 + 5)(1 + margin 0.005); seen from 2 km (the state at the
     // step's start), the cone's half-angle is asin(R_p / ρ) in heading and
     // in flight-path angle alike
@@ -82,7 +84,7 @@ fn a_head_on_obstacle_blocks_the_bands_the_geometry_gives() {
 fn bands_stay_empty_while_off() {
     let (world, uav) = head_on(false);
     assert_eq!(
-        world.get::<GuidanceBands>(uav).unwrap().0,
+        world.get::<GuidanceBands>(uav).unwrap().bands,
         pn_avoid::plan::Bands::default()
     );
 }
@@ -111,4 +113,124 @@ fn bands_every_step_change_no_flight() {
     assert_eq!(off["collisions"], on["collisions"]);
     let _ = std::fs::remove_dir_all(&a);
     let _ = std::fs::remove_dir_all(&b);
+}
+
+/// Five UAVs converging on a point with two obstacles on the way, bands
+/// updated every `every` steps.
+fn converging(every: u32) -> (World, Schedule, Vec<Entity>) {
+    let mut world = World::new();
+    let mut schedule = Schedule::default();
+    let cfg = SimConfig {
+        dt: 0.05,
+        bands: true,
+        bands_every: every,
+        ..Default::default()
+    };
+    install(&mut world, &mut schedule, cfg).unwrap();
+    let uavs = (0..5)
+        .map(|k| {
+            let a = f64::from(k) * std::f64::consts::TAU / 5.0;
+            world
+                .spawn(UavBundle::new(
+                    Uav::default().with_radius(5.0),
+                    DVec3::new(-1_500.0 * a.cos(), -1_500.0 * a.sin(), 10.0 * f64::from(k)),
+                    Flight {
+                        speed: 60.0,
+                        heading: a,
+                        flight_path: 0.0,
+                    },
+                ))
+                .id()
+        })
+        .collect();
+    for x in [-600.0, 400.0] {
+        world.spawn(ObstacleBundle::new(
+            Obstacle::still(40.0),
+            DVec3::new(x, 0.5 * x, 0.0),
+        ));
+    }
+    (world, schedule, uavs)
+}
+
+#[test]
+fn bands_every_k_steps_are_the_every_step_bands_of_their_step() {
+    let k = 4u64;
+    let (mut all, mut s1, uavs) = converging(1);
+    let (mut some, mut sk, uavs_k) = converging(k as u32);
+    assert_eq!(uavs, uavs_k);
+    let mut history = std::collections::HashMap::new();
+    let mut updated = vec![0u32; uavs.len()];
+    for step in 0..40u64 {
+        s1.run(&mut all);
+        sk.run(&mut some);
+        for (i, &u) in uavs.iter().enumerate() {
+            let every = all.get::<GuidanceBands>(u).unwrap();
+            assert_eq!(every.step, step);
+            assert!(!every.bands.heading.is_empty());
+            history.insert((u, step), every.bands.clone());
+            let b = some.get::<GuidanceBands>(u).unwrap();
+            if step + 1 < k && b.bands.heading.is_empty() {
+                continue; // not yet its turn
+            }
+            assert!(b.step <= step && step - b.step < k, "{step}: {}", b.step);
+            assert_eq!(b.bands, history[&(u, b.step)], "uav {i} at {step}");
+            updated[i] += u32::from(b.step == step);
+        }
+    }
+    // once in k steps each
+    assert!(updated.iter().all(|&n| n == 10), "{updated:?}");
+    // the same flights
+    for &u in &uavs {
+        assert_eq!(all.get::<Motion>(u), some.get::<Motion>(u));
+    }
+}
+
+#[test]
+fn bad_band_periods_are_refused_naming_the_field() {
+    let scene = |bands: &str| {
+        let text = format!(
+            r#"(name: "x", dt_s: 0.05, duration_s: 1.0, {bands},
+                uavs: [(name: "a", position_m: (0, 0, 0), speed_mps: 50, heading_deg: 0,
+                        flight_path_deg: 0, radius_m: 10)])"#
+        );
+        pn_avoid::scene::parse("x.ron", &text)
+            .map(|s| (s.config.bands, s.config.bands_every))
+            .map_err(|e| e.to_string())
+    };
+    assert_eq!(scene("bands: true, bands_every_s: 1.0"), Ok((true, 20)));
+    assert_eq!(scene("bands: true"), Ok((true, 1)));
+    for (bands, want) in [
+        ("bands_every_s: 1.0", "set while bands is false"),
+        (
+            "bands: true, bands_every_s: 0.07",
+            "whole number (≥ 1) of steps",
+        ),
+        (
+            "bands: true, bands_every_s: 0",
+            "whole number (≥ 1) of steps",
+        ),
+        (
+            "bands: true, bands_every_s: -1",
+            "whole number (≥ 1) of steps",
+        ),
+        ("bands: true, bands_every_s: 5001", "at most 100000 steps"),
+    ] {
+        let err = scene(bands).unwrap_err();
+        assert!(
+            err.contains("bands_every_s") && err.contains(want),
+            "{bands}: {err}"
+        );
+    }
+    let mut cfg = SimConfig {
+        bands_every: 0,
+        ..Default::default()
+    };
+    assert!(
+        cfg.validate()
+            .unwrap_err()
+            .to_string()
+            .contains("bands_every")
+    );
+    cfg.bands_every = MAX_BANDS_EVERY + 1;
+    assert!(cfg.validate().is_err());
 }

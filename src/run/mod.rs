@@ -337,8 +337,11 @@ pub struct ResolvedConfig {
     pub until_goals: bool,
     /// The alerter's thresholds (`null`: no alerting).
     pub alerting: Option<AlerterSettings>,
-    /// Whether every UAV's guidance bands were computed every step.
+    /// Whether every UAV's guidance bands were computed.
     pub bands: bool,
+    /// Time between a UAV's band updates, s (the step without
+    /// `bands_every_s`).
+    pub bands_every_s: f64,
     /// The sensor model (`null`: perfect sensing).
     pub sensor: Option<SensorSettings>,
 }
@@ -386,6 +389,7 @@ impl ResolvedConfig {
             until_goals: scene.until_goals,
             alerting: c.alerting.as_ref().map(AlerterSettings::of),
             bands: c.bands,
+            bands_every_s: f64::from(c.bands_every) * c.dt,
             sensor: c.active_sensor().map(|s| SensorSettings {
                 position_sigma_m: s.position_sigma,
                 velocity_sigma_mps: s.velocity_sigma,

@@ -520,6 +520,11 @@ pub struct SceneFile {
     /// outputs are the same with and without.
     #[serde(default)]
     pub bands: bool,
+    /// Time between a UAV's band updates, s: a whole number of steps, at
+    /// most 100 000 (default: every step;
+    /// [`crate::sim::SimConfig::bands_every`]); only with `bands: true`.
+    #[serde(default)]
+    pub bands_every_s: Option<f64>,
     /// Imperfect sensing for every UAV (default none: perfect;
     /// [`crate::sim::sensor::SensorModel`]).
     #[serde(default)]

@@ -495,6 +495,34 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
         .transpose()
         .map_err(|(field, m)| bad("alerting", field, m))?;
     config.bands = f.bands;
+    if let Some(every) = f.bands_every_s {
+        if !f.bands {
+            return Err(bad(
+                "scene",
+                "bands_every_s",
+                "set while bands is false".into(),
+            ));
+        }
+        let steps = (every / dt).round();
+        if !(every.is_finite() && steps >= 1.0 && (steps * dt - every).abs() <= 1e-9 * every) {
+            return Err(bad(
+                "scene",
+                "bands_every_s",
+                format!("must be a whole number (≥ 1) of steps of {dt} s, got {every}"),
+            ));
+        }
+        if steps > f64::from(crate::sim::MAX_BANDS_EVERY) {
+            return Err(bad(
+                "scene",
+                "bands_every_s",
+                format!(
+                    "at most {} steps, got {every} s",
+                    crate::sim::MAX_BANDS_EVERY
+                ),
+            ));
+        }
+        config.bands_every = steps as u32;
+    }
     config
         .validate()
         .map_err(|e| bad("scene", "settings", e.to_string()))?;

@@ -52,8 +52,8 @@ pub fn assess_alerts(
         }
     };
     let clear_bands = |b: &mut Mut<GuidanceBands>| {
-        if b.0 != crate::plan::Bands::default() {
-            b.0 = crate::plan::Bands::default();
+        if **b != GuidanceBands::default() {
+            **b = GuidanceBands::default();
         }
     };
     if cfg.alerting.is_none() && !cfg.bands {
@@ -76,6 +76,12 @@ pub fn assess_alerts(
                 clear_bands(&mut bands);
             }
             if g.mode == Mode::Arrived {
+                return;
+            }
+            // this UAV's turn for its bands (every step with 1)
+            let bands_due = cfg.bands
+                && (step + u64::from(me.index_u32())).is_multiple_of(u64::from(cfg.bands_every));
+            if cfg.alerting.is_none() && !bands_due {
                 return;
             }
             sc.bodies.clear();
@@ -116,9 +122,17 @@ pub fn assess_alerts(
                     time_to_loss: b.time_to_loss,
                 }));
             }
-            if cfg.bands {
-                bands.0 =
-                    crate::plan::bands(&own, &sc.bodies, &plan_cfg, uav.min_speed, uav.max_speed);
+            if bands_due {
+                *bands = GuidanceBands {
+                    bands: crate::plan::bands(
+                        &own,
+                        &sc.bodies,
+                        &plan_cfg,
+                        uav.min_speed,
+                        uav.max_speed,
+                    ),
+                    step,
+                };
             }
         },
     );

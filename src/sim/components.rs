@@ -306,11 +306,16 @@ pub struct Alert {
 /// flight-path and speed intervals whose straight flight is conflict-free
 /// within the horizon against every body it senses
 /// ([`crate::plan::bands`], with the guidance's margin and horizon and
-/// the UAV's speed limits), written every step by the alert stage from
-/// the state the guidance saw; empty while bands are off or the UAV has
-/// arrived.
+/// the UAV's speed limits), written by the alert stage from the state the
+/// guidance saw, every step or every [`super::SimConfig::bands_every`]
+/// steps; empty while bands are off or the UAV has arrived.
 #[derive(Component, Debug, Clone, PartialEq, Default)]
-pub struct GuidanceBands(pub crate::plan::Bands);
+pub struct GuidanceBands {
+    /// The bands.
+    pub bands: crate::plan::Bands,
+    /// The step whose starting state they are of.
+    pub step: u64,
+}
 
 /// A UAV's alert against one body.
 #[derive(Debug, Clone, Copy, PartialEq)]

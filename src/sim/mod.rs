@@ -215,6 +215,9 @@ pub enum SimSystems {
 #[derive(ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct PnAvoidSchedule;
 
+/// The longest [`SimConfig::bands_every`], steps.
+pub const MAX_BANDS_EVERY: u32 = 100_000;
+
 /// Scene-wide settings (a resource). SI units and radians.
 #[derive(Resource, Debug, Clone, PartialEq)]
 pub struct SimConfig {
@@ -300,6 +303,14 @@ pub struct SimConfig {
     /// guidance decides. About 17 µs per UAV against 20 sensed bodies
     /// (BENCHMARKS.md), so several times the step itself in dense traffic.
     pub bands: bool,
+    /// Steps between a UAV's band updates while [`SimConfig::bands`] is on
+    /// (default 1: every step; at most [`MAX_BANDS_EVERY`]). With `k` > 1
+    /// UAV `i` (its entity index) updates on the steps `s` with
+    /// `(s + i) % k == 0`, so the work is spread evenly over the steps,
+    /// and its [`GuidanceBands::step`] says which step's state they are of
+    /// (DAIDALUS is run at the surveillance rate, typically 1 Hz: 20 steps
+    /// of 0.05 s). About `1/k` of the every-step cost.
+    pub bands_every: u32,
     /// Imperfect sensing ([`sensor::SensorModel`]: noise, bias, latency,
     /// detection range and probability, seeded per UAV) of what the
     /// guidance and the alerting see; the verifier keeps the truth
@@ -360,6 +371,7 @@ impl Default for SimConfig {
             physics_step: PhysicsStep::EveryStep,
             alerting: None,
             bands: false,
+            bands_every: 1,
             sensor: None,
         }
     }
@@ -448,6 +460,13 @@ impl SimConfig {
             self.goal_tolerance > 0.0,
             "> 0 m",
         )?;
+        if self.bands_every == 0 || self.bands_every > MAX_BANDS_EVERY {
+            return Err(SimError::Invalid {
+                what: "bands_every",
+                value: f64::from(self.bands_every),
+                expected: "in [1, 100 000] steps",
+            });
+        }
         if self.sense_every == 0 {
             return Err(SimError::Invalid {
                 what: "sense_every",
