@@ -433,24 +433,11 @@ impl Alerter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::{OverloadLimit, UavState};
+
     use crate::plan::PlainBody;
 
     fn own(speed: f64) -> Own {
-        let state = UavState {
-            position: Vector3::zeros(),
-            speed,
-            heading: 0.0,
-            flight_path: 0.0,
-        };
-        Own {
-            id: 0,
-            velocity: state.velocity(),
-            state,
-            radius: 5.0,
-            limit: OverloadLimit::new(5.0),
-            maneuver: None,
-        }
+        Own::for_test_angles(speed, 0.0, 0.0)
     }
 
     fn body(x: f64, y: f64, vx: f64) -> PlainBody {

@@ -180,7 +180,7 @@ fn recovery(c: &Volumes, f: &dyn Fn(&Volumes) -> Vec<Band>) -> (f64, Vec<Band>) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::{OverloadLimit, UavState};
+    use crate::guidance::UavState;
     use crate::plan::PlainBody;
     use nalgebra::Vector3;
 
@@ -191,20 +191,7 @@ mod tests {
     };
 
     fn own(speed: f64, heading: f64) -> Own {
-        let state = UavState {
-            position: Vector3::zeros(),
-            speed,
-            heading,
-            flight_path: 0.0,
-        };
-        Own {
-            id: 0,
-            velocity: state.velocity(),
-            state,
-            radius: 5.0,
-            limit: OverloadLimit::new(5.0),
-            maneuver: None,
-        }
+        Own::for_test_angles(speed, heading, 0.0)
     }
 
     fn body(p: [f64; 3], v: [f64; 3], r: f64) -> PlainBody {

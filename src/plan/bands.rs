@@ -680,7 +680,7 @@ fn poly_roots(q: &[f64; 5]) -> Roots {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::guidance::{OverloadLimit, UavState};
+
     use crate::plan::PlainBody;
     use std::f64::consts::PI;
 
@@ -691,15 +691,7 @@ mod tests {
     };
 
     fn own(speed: f64, heading: f64, flight_path: f64) -> Own {
-        let state = UavState::new(Vector3::zeros(), speed, heading, flight_path);
-        Own {
-            id: 0,
-            state,
-            velocity: state.velocity(),
-            radius: 5.0,
-            limit: OverloadLimit::new(3.0),
-            maneuver: None,
-        }
+        Own::for_test_angles(speed, heading, flight_path)
     }
 
     fn body(id: u64, p: [f64; 3], v: [f64; 3], r: f64) -> PlainBody {

@@ -119,6 +119,17 @@ impl Own {
             maneuver: None,
         }
     }
+
+    /// The same UAV at the origin flying `speed` at `heading` and
+    /// `flight_path` (rad), id 0.
+    pub(crate) fn for_test_angles(speed: f64, heading: f64, flight_path: f64) -> Self {
+        let state = UavState::new(Vector3::zeros(), speed, heading, flight_path);
+        Own {
+            velocity: state.velocity(),
+            state,
+            ..Self::for_test(0, Vector3::zeros(), Vector3::x())
+        }
+    }
 }
 
 /// The settings of a decision (validated with the plugin's configuration:
