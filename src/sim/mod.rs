@@ -297,11 +297,12 @@ pub struct SimConfig {
     /// `None`: no alerting, the [`Alert`] components stay empty). It
     /// changes nothing the guidance decides.
     pub alerting: Option<crate::plan::Alerter>,
-    /// Guidance bands every step: each UAV's [`GuidanceBands`] against
-    /// the bodies it senses, at the guidance's margin and horizon (default
-    /// `false`: the components stay empty). It changes nothing the
-    /// guidance decides. About 17 µs per UAV against 20 sensed bodies
-    /// (BENCHMARKS.md), so several times the step itself in dense traffic.
+    /// Guidance bands: each UAV's [`GuidanceBands`] against the bodies it
+    /// senses, at the guidance's margin and horizon, every
+    /// [`SimConfig::bands_every`] steps (default `false`: the components
+    /// stay empty). It changes nothing the guidance decides. About 17 µs
+    /// per UAV against 20 sensed bodies (BENCHMARKS.md), so every step
+    /// they cost several times the step itself in dense traffic.
     pub bands: bool,
     /// Steps between a UAV's band updates while [`SimConfig::bands`] is on
     /// (default 1: every step; at most [`MAX_BANDS_EVERY`]). With `k` > 1
