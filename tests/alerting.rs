@@ -307,17 +307,15 @@ fn bad_thresholds_exit_2_naming_the_field() {
 /// ±6 km, `dz` m apart vertically, under DO-365's well-clear volume
 /// (4 000 ft by 450 ft) and the alerting section `alerting` (RON).
 fn daa_pass(dz: f64, alerting: &str) -> serde_json::Value {
-    let text = format!(
-        r#"(name: "pass", dt_s: 0.05, duration_s: 80.0,
-            guidance: (sensing_range_m: 20000),
-            verify: (radius_m: 500.0, well_clear: (horizontal_m: 1219.2, vertical_m: 137.16)),
-            alerting: {alerting},
-            uavs: [
-              (name: "west", position_m: (-6000, 0, 0), speed_mps: 100, heading_deg: 0,
-               flight_path_deg: 0, radius_m: 10, avoids: false),
-              (name: "east", position_m: (6000, 0, {dz}), speed_mps: 100, heading_deg: 180,
-               flight_path_deg: 0, radius_m: 10, avoids: false),
-            ])"#
+    let text = common::head_on_pass(
+        6_000.0,
+        dz,
+        80.0,
+        &format!(
+            "guidance: (sensing_range_m: 20000),
+             verify: (radius_m: 500.0, well_clear: (horizontal_m: 1219.2, vertical_m: 137.16)),
+             alerting: {alerting},"
+        ),
     );
     let scene = pn_avoid::scene::parse("pass.ron", &text).unwrap_or_else(|e| panic!("{e}"));
     let mut s = serde_json::to_value(pn_avoid::run::run(&scene, |_, _| {})).unwrap();

@@ -6,18 +6,16 @@
 
 use pn_avoid::run::{Summary, run};
 
+mod common;
+
 /// Two UAVs that do not avoid, head-on along x at 100 m/s each, `dz` m
 /// apart vertically, with the volume `well_clear` (RON) if any.
 fn pass(dz: f64, well_clear: &str) -> Summary {
-    let text = format!(
-        r#"(name: "pass", dt_s: 0.05, duration_s: 60.0,
-            verify: (radius_m: 500.0{well_clear}),
-            uavs: [
-              (name: "west", position_m: (-3000, 0, 0), speed_mps: 100, heading_deg: 0,
-               flight_path_deg: 0, radius_m: 10, avoids: false),
-              (name: "east", position_m: (3000, 0, {dz}), speed_mps: 100, heading_deg: 180,
-               flight_path_deg: 0, radius_m: 10, avoids: false),
-            ])"#
+    let text = common::head_on_pass(
+        3_000.0,
+        dz,
+        60.0,
+        &format!("verify: (radius_m: 500.0{well_clear}),"),
     );
     let scene = pn_avoid::scene::parse("pass.ron", &text).unwrap_or_else(|e| panic!("{e}"));
     run(&scene, |_, _| {})

@@ -38,3 +38,19 @@ pub fn run_scene(
     );
     serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
 }
+
+/// A scene of two UAVs that do not avoid, head-on along x at 100 m/s
+/// each from ±`x0` m, `dz` m apart vertically (radius 10 m, dt 0.05 s,
+/// `duration` s), with the further top-level `sections` (RON, each ending
+/// in a comma).
+pub fn head_on_pass(x0: f64, dz: f64, duration: f64, sections: &str) -> String {
+    format!(
+        r#"(name: "pass", dt_s: 0.05, duration_s: {duration:?}, {sections}
+            uavs: [
+              (name: "west", position_m: (-{x0:?}, 0, 0), speed_mps: 100, heading_deg: 0,
+               flight_path_deg: 0, radius_m: 10, avoids: false),
+              (name: "east", position_m: ({x0:?}, 0, {dz:?}), speed_mps: 100, heading_deg: 180,
+               flight_path_deg: 0, radius_m: 10, avoids: false),
+            ])"#
+    )
+}
