@@ -490,13 +490,8 @@ mod tests {
     fn levels_are_monotone_in_the_thresholds() {
         // random encounters; every threshold grown in turn (keeping the
         // levels nested) never lowers the level
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::plan::body::TestRng(0x9e37_79b9_7f4a_7c15_u64);
+        let mut rnd = move || rng.next();
         let mut raised = 0;
         for _ in 0..20_000 {
             // bodies mostly coming toward the UAV, so that many are near

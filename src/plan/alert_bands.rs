@@ -239,13 +239,8 @@ mod tests {
     /// had each level.
     fn check_labels(a: &Alerter, uavs: bool, seed: u64, headings_only: bool) -> [usize; 4] {
         // 0.05° steps and 0.01 m/s
-        let mut seed = seed;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::plan::body::TestRng(seed);
+        let mut rnd = move || rng.next();
         let mut seen = [0usize; 4];
         let step = 0.05f64.to_radians();
         for _ in 0..150 {

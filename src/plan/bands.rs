@@ -705,19 +705,7 @@ mod tests {
         }
     }
 
-    /// A small deterministic generator (xorshift), so the cases are fixed.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn range(&mut self, a: f64, b: f64) -> f64 {
-            a + (b - a) * self.next()
-        }
-    }
+    use crate::plan::body::TestRng as Rng;
 
     fn free_at(bands: &[Band], x: f64) -> Option<bool> {
         bands

@@ -105,6 +105,26 @@ impl Own {
     }
 }
 
+/// A small deterministic generator (xorshift) for the plan layer's unit
+/// tests, so their random cases are fixed.
+#[cfg(test)]
+pub(crate) struct TestRng(pub u64);
+
+#[cfg(test)]
+impl TestRng {
+    /// Uniform on [0, 1).
+    pub(crate) fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform on [a, b).
+    pub(crate) fn range(&mut self, a: f64, b: f64) -> f64 {
+        a + (b - a) * self.next()
+    }
+}
+
 #[cfg(test)]
 impl Own {
     /// A 5 m UAV with a 3 g limit at `p` flying `v`, no manoeuvre under

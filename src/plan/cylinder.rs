@@ -112,13 +112,8 @@ mod tests {
 
     #[test]
     fn entry_times_match_sampling() {
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut rnd = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::plan::body::TestRng(0x2545_f491_4f6c_dd1d_u64);
+        let mut rnd = move || rng.next();
         let (horizon, n) = (60.0, 60_000);
         let step = horizon / n as f64;
         let mut entered = 0;
