@@ -106,6 +106,32 @@ fn guidance_maths(c: &mut Criterion) {
             )
         })
     });
+    // the same with well-clear cylinders against the ten UAVs among the
+    // bodies (their own band polynomials): DO-365's 1 219.2 × 137.16 m,
+    // which six of them are inside (so every value is at the warning
+    // level and the recovery bands' bisection runs for all three kinds),
+    // and a 250 × 30 m one that none is inside
+    for (name, horizontal, vertical) in [
+        ("alert_bands_20_bodies_well_clear", 1219.2, 137.16),
+        ("alert_bands_20_bodies_small_cylinder", 250.0, 30.0),
+    ] {
+        let daa = alerter.with_well_clear(pn_avoid::plan::Cylinder {
+            horizontal,
+            vertical,
+        });
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pn_avoid::plan::alert_bands(
+                    black_box(&own),
+                    black_box(&bodies),
+                    &cfg,
+                    &daa,
+                    10.0,
+                    100.0,
+                )
+            })
+        });
+    }
     // the alert levels alone (what the alert stage does per UAV-step)
     let mut out = Vec::new();
     g.bench_function("alerts_20_bodies", |b| {
