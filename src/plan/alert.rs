@@ -93,6 +93,26 @@ pub struct AlertThreshold {
     pub well_clear: Option<Cylinder>,
 }
 
+impl AlertThreshold {
+    /// The well-clear cylinder this level judges `body` by: the level's,
+    /// against another UAV ([`Body::is_aircraft`]); `None` for a sphere.
+    pub fn cylinder_for(&self, body: &impl Body) -> Option<Cylinder> {
+        self.well_clear.filter(|_| body.is_aircraft())
+    }
+
+    /// `body`, at `los` from the UAV, is inside this level's volume
+    /// (`rp`: the guidance's R_p for the pair): separation is lost.
+    pub(super) fn inside(&self, body: &impl Body, los: &Vector3<f64>, rp: f64) -> bool {
+        match self.cylinder_for(body) {
+            Some(c) => c.contains(los),
+            None => {
+                let r = rp * self.volume_scale;
+                los.norm_squared() < r * r
+            }
+        }
+    }
+}
+
 /// The three levels' thresholds. The default is DAIDALUS's DO-365 alerter
 /// carried over to spheres: alerting times of 55 s (preventive and
 /// corrective) and 25 s (warning); the corrective and warning volumes are
@@ -373,14 +393,13 @@ impl Alerter {
     ) -> Option<(AlertLevel, f64)> {
         let rp = (body.radius() + own.radius) * cfg.inflate();
         let los = body.position() - own.state.position;
-        let d2 = los.norm_squared();
         let rel = velocity - body.velocity();
         let holds = |t: &AlertThreshold| -> Option<f64> {
-            if let Some(c) = t.well_clear.filter(|_| body.is_aircraft()) {
+            if let Some(c) = t.cylinder_for(body) {
+                // (0 inside the cylinder)
                 return c.entry_time(&los, &rel, t.alerting_time);
             }
-            let r = rp * t.volume_scale;
-            if d2 < r * r {
+            if t.inside(body, &los, rp) {
                 return Some(0.0);
             }
             conflict_time(

@@ -86,12 +86,7 @@ pub fn alert_bands<B: Body>(
         let rp = (b.radius() + own.radius) * cfg.inflate();
         let los = b.position() - own.state.position;
         for (level, t) in alerter.levels() {
-            let r = rp * t.volume_scale;
-            let inside = match t.well_clear.filter(|_| b.is_aircraft()) {
-                Some(c) => c.contains(&los),
-                None => los.norm_squared() < r * r,
-            };
-            if inside {
+            if t.inside(b, &los, rp) {
                 floor = floor.max(level);
             }
         }

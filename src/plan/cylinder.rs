@@ -42,6 +42,14 @@ impl Cylinder {
     /// 0 when inside already; `None` when it stays outside up to the
     /// horizon.
     pub fn entry_time(&self, p: &Vector3<f64>, w: &Vector3<f64>, horizon: f64) -> Option<f64> {
+        if self.contains(p) {
+            return Some(0.0);
+        }
+        self.entry_from_outside(p, w, horizon)
+    }
+
+    /// [`Self::entry_time`] for `p` outside the volume.
+    fn entry_from_outside(&self, p: &Vector3<f64>, w: &Vector3<f64>, horizon: f64) -> Option<f64> {
         let (h, v) = (self.horizontal, self.vertical);
         // horizontal: A t² − 2 b t + c < 0
         let a = w.x * w.x + w.y * w.y;
@@ -80,7 +88,7 @@ impl Cylinder {
             hi = hi.min(s1.max(s2));
         }
         let lo = lo.max(0.0);
-        (lo < hi.min(horizon) || (lo == 0.0 && lo < hi && self.contains(p))).then_some(lo)
+        (lo < hi.min(horizon)).then_some(lo)
     }
 
     /// The bands' conflict test (module docs): outside, entering within
@@ -89,7 +97,7 @@ impl Cylinder {
         if self.contains(p) {
             p.x * w.x + p.y * w.y >= 0.0 && p.z * w.z >= 0.0
         } else {
-            self.entry_time(p, w, horizon).is_some()
+            self.entry_from_outside(p, w, horizon).is_some()
         }
     }
 }

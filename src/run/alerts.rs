@@ -70,6 +70,15 @@ pub struct CylinderM {
     pub vertical_m: f64,
 }
 
+impl CylinderM {
+    fn of(c: crate::plan::Cylinder) -> Self {
+        CylinderM {
+            horizontal_m: c.horizontal,
+            vertical_m: c.vertical,
+        }
+    }
+}
+
 impl AlerterSettings {
     /// The settings of `a`.
     pub fn of(a: &Alerter) -> Self {
@@ -84,19 +93,15 @@ impl AlerterSettings {
                 corrective: a.corrective.alerting_time,
                 warning: a.warning.alerting_time,
             },
-            well_clear_m: (|| {
-                let m = |t: crate::plan::AlertThreshold| {
-                    t.well_clear.map(|c| CylinderM {
-                        horizontal_m: c.horizontal,
-                        vertical_m: c.vertical,
-                    })
-                };
-                Some(PerLevel {
-                    preventive: m(a.preventive)?,
-                    corrective: m(a.corrective)?,
-                    warning: m(a.warning)?,
-                })
-            })(),
+            // (every level has one or none: Alerter::validate)
+            well_clear_m: match [a.preventive, a.corrective, a.warning].map(|t| t.well_clear) {
+                [Some(p), Some(c), Some(w)] => Some(PerLevel {
+                    preventive: CylinderM::of(p),
+                    corrective: CylinderM::of(c),
+                    warning: CylinderM::of(w),
+                }),
+                _ => None,
+            },
         }
     }
 }
