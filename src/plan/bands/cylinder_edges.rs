@@ -30,7 +30,8 @@
 
 use nalgebra::Vector3;
 
-use super::{Edges, Roots, Trig, product, quadratic_roots, trig_roots};
+use super::Edges;
+use super::poly::{Roots, Trig, product, quadratic_roots, trig_roots};
 use crate::plan::Cylinder;
 
 /// Coefficient arrays, combined linearly.
