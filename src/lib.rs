@@ -104,7 +104,7 @@ pub mod prelude {
     pub use crate::sim::{
         Encounter, Flight, GainPolicy, Guidance, Mode, Motion, Neighbors, Obstacle, ObstacleBundle,
         ObstaclePath, Rejected, Sensing, SimClock, SimConfig, SimError, SimEvent, SimEventKind,
-        SimLog, SimSystems, Uav, UavBundle, Verification, install,
+        SimLog, SimSystems, SpeedControl, Uav, UavBundle, Verification, install,
     };
     #[cfg(feature = "app")]
     pub use crate::sim::{PnAvoidError, PnAvoidPlugin};

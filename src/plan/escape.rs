@@ -25,6 +25,17 @@
 //! run is the same), and computing them for every escape doubled its
 //! cost and changed clear grid choices for smaller turns (BENCHMARKS.md).
 //!
+//! Still nothing clear, and the UAV may change its speed
+//! ([`SpeedChange`], [`EscapeGrid::speeds`]): the same grid at slower
+//! speeds, evenly down to the lowest it can reach before the contact
+//! (`min(v − v_min, v̇_max τ)` below the current speed), each turned by
+//! what the time left after slowing allows (a_max (τ − Δv / v̇_max) / v).
+//! Where every direction meets someone, arriving later can still pass
+//! behind them: time separation, which no turn at constant speed gives
+//! UAVs converging on one point. A slower candidate is taken only with a
+//! strictly later first conflict than every one at the current speed, so
+//! a UAV slows only when turning alone cannot do as well.
+//!
 //! Work per decision: [`EscapeGrid::candidates`] × the tracked bodies,
 //! with the scan of a candidate stopped as soon as it cannot beat the best
 //! so far; when nothing on the grid is clear, two band kinds over the
@@ -39,37 +50,64 @@ use crate::guidance::geometry::velocity_from_angles;
 
 /// The grid of candidate turns: `headings` steps each way in heading and
 /// `climbs` each way in flight-path angle (so (2·headings + 1) ·
-/// (2·climbs + 1) candidates, the current direction among them).
+/// (2·climbs + 1) candidates, the current direction among them), at the
+/// current speed and, for a UAV that may change its speed
+/// ([`SpeedChange`]), at `speeds` slower ones too.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub struct EscapeGrid {
     /// Heading steps each way.
     pub headings: u32,
     /// Flight-path steps each way.
     pub climbs: u32,
+    /// Slower speeds, each with the grid of turns still reachable after
+    /// slowing to it (0: the current speed only; reported only when set).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub speeds: u32,
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 impl Default for EscapeGrid {
-    /// 6 heading and 2 flight-path steps each way: 65 candidates.
+    /// 6 heading and 2 flight-path steps each way: 65 candidates, at the
+    /// current speed.
     fn default() -> Self {
         Self {
             headings: 6,
             climbs: 2,
+            speeds: 0,
         }
     }
 }
 
 impl EscapeGrid {
-    /// The number of candidates.
+    /// The number of candidates (at most, with speed changes).
     pub fn candidates(&self) -> usize {
-        (2 * self.headings as usize + 1) * (2 * self.climbs as usize + 1)
+        (2 * self.headings as usize + 1)
+            * (2 * self.climbs as usize + 1)
+            * (1 + self.speeds as usize)
     }
+}
+
+/// How a UAV may change its speed on purpose: down to `min_speed` (m/s),
+/// at most `max_rate` (m/s²) along its velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedChange {
+    /// The lowest speed, m/s.
+    pub min_speed: f64,
+    /// The largest speed rate, m/s² (> 0).
+    pub max_rate: f64,
 }
 
 /// A velocity chosen by [`escape`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Escape {
-    /// The velocity to turn to, m/s (the current speed).
+    /// The velocity to turn to, m/s.
     pub velocity: Vector3<f64>,
+    /// Its speed, m/s: the current speed exactly, or a slower one
+    /// ([`EscapeGrid::speeds`]).
+    pub speed: f64,
     /// Its first conflict's time to contact ([`conflict_time`]), s;
     /// infinite when it is clear of every body.
     pub first_conflict: f64,
@@ -95,51 +133,34 @@ pub fn escape_is_due(own: &Own, first_conflict: f64) -> bool {
 
 /// The reachable velocity whose first conflict with `all` comes latest
 /// (see the module documentation); `within` (s) is the time the turn may
-/// take, at most π of heading and π/2 of flight-path angle. `None` only
-/// when the UAV's state gives no direction (zero speed).
+/// take, at most π of heading and π/2 of flight-path angle. With `slow`
+/// and [`EscapeGrid::speeds`], when nothing at the current speed is
+/// clear, slower speeds too (evenly down to the lowest reachable within
+/// `within`, each with the turns left in the time after slowing), chosen
+/// only for a strictly later first conflict than every candidate at the
+/// current speed. `None` only when the UAV's state gives no direction
+/// (zero speed).
 pub fn escape<B: Body>(
     own: &Own,
     all: &[B],
     cfg: &PlanConfig,
     grid: EscapeGrid,
     within: f64,
+    slow: Option<SpeedChange>,
 ) -> Option<Escape> {
     let s = own.state.speed;
     if !(s > 0.0 && s.is_finite()) {
         return None;
     }
-    let reach = (own.limit.max_normal_accel() * within.max(0.0) / s).min(std::f64::consts::PI);
-    let (psi0, phi0) = (own.state.heading, own.state.flight_path);
-    let half_pi = std::f64::consts::FRAC_PI_2;
+    let within = within.max(0.0);
+    let reach_in = |t: f64| (own.limit.max_normal_accel() * t / s).min(std::f64::consts::PI);
+    let reach = reach_in(within);
     let inflate = cfg.inflate();
     let mut best: Option<Escape> = None;
-    // candidates in order of growing turn: a tie keeps the smaller
-    let mut order: Vec<(i64, i64)> = Vec::with_capacity(grid.candidates());
-    let (h, c) = (i64::from(grid.headings), i64::from(grid.climbs));
-    for i in -h..=h {
-        for j in -c..=c {
-            order.push((i, j));
-        }
-    }
-    let step_h = if h > 0 { reach / h as f64 } else { 0.0 };
-    let step_c = if c > 0 {
-        reach.min(half_pi) / c as f64
-    } else {
-        0.0
-    };
-    let turn_of = |(i, j): (i64, i64)| {
-        let v = velocity_from_angles(
-            s,
-            psi0 + i as f64 * step_h,
-            (phi0 + j as f64 * step_c).clamp(-half_pi, half_pi),
-        );
-        (v, own.state.velocity().angle(&v))
-    };
-    let mut cands: Vec<(Vector3<f64>, f64)> = order.into_iter().map(turn_of).collect();
-    cands.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let (mut cands, (step_h, step_c)) = grid_candidates(own, grid, s, reach);
     // the candidates in order of growing turn; a later one replaces the
     // best only with a later first conflict (a tie keeps the smaller turn)
-    let judge = |cands: &[(Vector3<f64>, f64)], best: &mut Option<Escape>| {
+    let judge = |cands: &[Candidate], speed: f64, best: &mut Option<Escape>| {
         for &(v, turn) in cands {
             let beaten = best.map_or(f64::NEG_INFINITY, |b| b.first_conflict);
             let mut first = f64::INFINITY;
@@ -154,6 +175,7 @@ pub fn escape<B: Body>(
             if best.is_none_or(|b| first > b.first_conflict) {
                 *best = Some(Escape {
                     velocity: v,
+                    speed,
                     first_conflict: first,
                     turn,
                 });
@@ -163,16 +185,70 @@ pub fn escape<B: Body>(
             }
         }
     };
-    judge(&cands, &mut best);
+    let blocked = |best: &Option<Escape>| best.is_none_or(|b| b.first_conflict.is_finite());
+    judge(&cands, s, &mut best);
     // nothing on the grid is clear: the free intervals of the bands, which
     // the grid's steps may have stepped over
-    if best.is_none_or(|b| b.first_conflict.is_finite()) {
+    if blocked(&best) {
         cands.clear();
         band_candidates(own, all, cfg, reach, (step_h, step_c), &mut cands);
         cands.sort_by(|a, b| a.1.total_cmp(&b.1));
-        judge(&cands, &mut best);
+        judge(&cands, s, &mut best);
+    }
+    // still nothing clear: slower speeds, the largest first (slowing by
+    // Δv at the largest rate takes Δv / rate of the time; the turn's
+    // reach is judged at the current speed, which turns slowest)
+    if let Some(sc) = slow.filter(|sc| grid.speeds > 0 && sc.max_rate > 0.0) {
+        let drop = (s - sc.min_speed).min(sc.max_rate * within).max(0.0);
+        for k in 1..=grid.speeds {
+            if !blocked(&best) || drop <= 0.0 {
+                break;
+            }
+            let dv = drop * f64::from(k) / f64::from(grid.speeds);
+            let speed = s - dv;
+            let reach = reach_in((within - dv / sc.max_rate).max(0.0));
+            (cands, _) = grid_candidates(own, grid, speed, reach);
+            judge(&cands, speed, &mut best);
+        }
     }
     best
+}
+
+/// A candidate velocity (m/s) and the angle it turns the current one by
+/// (rad).
+type Candidate = (Vector3<f64>, f64);
+
+/// The grid's candidates at `speed`, turned by up to `reach` (rad), in
+/// order of growing turn, and the grid's heading and flight-path steps.
+fn grid_candidates(
+    own: &Own,
+    grid: EscapeGrid,
+    speed: f64,
+    reach: f64,
+) -> (Vec<Candidate>, (f64, f64)) {
+    let (psi0, phi0) = (own.state.heading, own.state.flight_path);
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let (h, c) = (i64::from(grid.headings), i64::from(grid.climbs));
+    let step_h = if h > 0 { reach / h as f64 } else { 0.0 };
+    let step_c = if c > 0 {
+        reach.min(half_pi) / c as f64
+    } else {
+        0.0
+    };
+    let v0 = own.state.velocity();
+    let mut cands = Vec::with_capacity(((2 * h + 1) * (2 * c + 1)) as usize);
+    for i in -h..=h {
+        for j in -c..=c {
+            let v = velocity_from_angles(
+                speed,
+                psi0 + i as f64 * step_h,
+                (phi0 + j as f64 * step_c).clamp(-half_pi, half_pi),
+            );
+            cands.push((v, v0.angle(&v)));
+        }
+    }
+    cands.sort_by(|a, b| a.1.total_cmp(&b.1));
+    (cands, (step_h, step_c))
 }
 
 /// The guidance bands' candidates ([`super::heading_bands`] at the
@@ -190,7 +266,7 @@ fn band_candidates<B: Body>(
     cfg: &PlanConfig,
     reach: f64,
     (step_h, step_c): (f64, f64),
-    out: &mut Vec<(Vector3<f64>, f64)>,
+    out: &mut Vec<Candidate>,
 ) {
     use std::f64::consts::{FRAC_PI_2, PI};
     let (s, psi0, phi0) = (own.state.speed, own.state.heading, own.state.flight_path);
@@ -256,7 +332,7 @@ mod tests {
     #[test]
     fn with_nothing_in_the_way_the_course_holds() {
         let far = [body(2, Vector3::new(0.0, 5000.0, 0.0), Vector3::zeros())];
-        let e = escape(&me(), &far, &CFG, EscapeGrid::default(), 5.0).unwrap();
+        let e = escape(&me(), &far, &CFG, EscapeGrid::default(), 5.0, None).unwrap();
         assert_eq!(e.first_conflict, f64::INFINITY);
         assert_eq!(e.turn, 0.0);
         assert!((e.velocity - Vector3::new(100.0, 0.0, 0.0)).norm() < 1e-9);
@@ -282,13 +358,14 @@ mod tests {
         let grid = EscapeGrid {
             headings: 20,
             climbs: 0,
+            speeds: 0,
         };
         let blocked = |v: &Vector3<f64>| {
             wall.iter()
                 .any(|n| conflict_time(&me(), v, n, 1.0, CFG.horizon).is_some())
         };
         assert!(blocked(&me().state.velocity()));
-        let e = escape(&me(), &wall, &CFG, grid, 6.0).unwrap();
+        let e = escape(&me(), &wall, &CFG, grid, 6.0, None).unwrap();
         assert_eq!(e.first_conflict, f64::INFINITY, "{e:?}");
         assert!(!blocked(&e.velocity));
         // through the gap (seen between 455 and 745 m at 2 km)
@@ -327,6 +404,7 @@ mod tests {
         let grid = EscapeGrid {
             headings: 6,
             climbs: 0,
+            speeds: 0,
         };
         let blocked = |v: &Vector3<f64>| {
             wall.iter()
@@ -336,7 +414,7 @@ mod tests {
             let v = velocity_from_angles(100.0, 0.1 * f64::from(i), 0.0);
             assert!(blocked(&v), "grid heading {i}: clear");
         }
-        let e = escape(&me(), &wall, &CFG, grid, within).unwrap();
+        let e = escape(&me(), &wall, &CFG, grid, within, None).unwrap();
         assert_eq!(e.first_conflict, f64::INFINITY, "{e:?}");
         assert!(!blocked(&e.velocity));
         let heading = e.velocity.y.atan2(e.velocity.x);
@@ -364,8 +442,9 @@ mod tests {
         let grid = EscapeGrid {
             headings: 8,
             climbs: 0,
+            speeds: 0,
         };
-        let e = escape(&me(), &ring, &CFG, grid, 10.0).unwrap();
+        let e = escape(&me(), &ring, &CFG, grid, 10.0, None).unwrap();
         assert!(e.first_conflict.is_finite());
         let reach = me().limit.max_normal_accel() * 10.0 / 100.0;
         for i in -8..=8 {
@@ -385,15 +464,67 @@ mod tests {
     fn candidates_stay_within_the_reachable_turn() {
         let ahead = [body(2, Vector3::new(1000.0, 0.0, 0.0), Vector3::zeros())];
         for within in [0.5, 2.0, 8.0] {
-            let e = escape(&me(), &ahead, &CFG, EscapeGrid::default(), within).unwrap();
+            let e = escape(&me(), &ahead, &CFG, EscapeGrid::default(), within, None).unwrap();
             let reach = (me().limit.max_normal_accel() * within / 100.0).min(std::f64::consts::PI);
             assert!(
                 e.turn <= reach * std::f64::consts::SQRT_2 + 1e-9,
                 "{within}: {e:?}"
             );
         }
-        let none = escape(&me(), &ahead, &CFG, EscapeGrid::default(), 0.0).unwrap();
+        let none = escape(&me(), &ahead, &CFG, EscapeGrid::default(), 0.0, None).unwrap();
         assert_eq!(none.turn, 0.0);
         assert!(none.first_conflict.is_finite());
+    }
+
+    /// A train of bodies crossing ahead, blocking every turn within reach
+    /// at the current speed: slowing lets it pass first. The slower speed
+    /// is chosen only then, and is reachable in the time given.
+    #[test]
+    fn slowing_down_lets_a_crossing_train_pass() {
+        // still-radius 50 m bodies every 50 m on x = 500, y from −700 to
+        // −200, all at 100 m/s along +y: they cover y = 0 from 1.5 to 7.5 s
+        let train: Vec<PlainBody> = (0..=10)
+            .map(|k| {
+                body(
+                    200 + k,
+                    Vector3::new(500.0, -200.0 - 50.0 * k as f64, 0.0),
+                    Vector3::new(0.0, 100.0, 0.0),
+                )
+            })
+            .collect();
+        let grid = EscapeGrid {
+            headings: 6,
+            climbs: 0,
+            speeds: 2,
+        };
+        let slow = SpeedChange {
+            min_speed: 10.0,
+            max_rate: 60.0,
+        };
+        let within = 1.0;
+        let clear = |v: &Vector3<f64>| {
+            train
+                .iter()
+                .all(|n| conflict_time(&me(), v, n, 1.0, CFG.horizon).is_none())
+        };
+        // at 100 m/s nothing on the grid (or between its steps) is clear
+        let fixed = escape(&me(), &train, &CFG, grid, within, None).unwrap();
+        assert!(fixed.first_conflict.is_finite(), "{fixed:?}");
+        assert_eq!(fixed.speed, 100.0);
+        // slowing by 30 m/s still meets the train (at x = 500 by 7.1 s),
+        // by 60 m/s it passes behind it (at 12.5 s)
+        let e = escape(&me(), &train, &CFG, grid, within, Some(slow)).unwrap();
+        assert_eq!(e.first_conflict, f64::INFINITY, "{e:?}");
+        assert!(clear(&e.velocity));
+        assert!((e.speed - 40.0).abs() < 1e-9, "{e:?}");
+        assert!((e.velocity.norm() - e.speed).abs() < 1e-9);
+        assert!(100.0 - e.speed <= slow.max_rate * within + 1e-9);
+        // no time to slow: no slower candidate
+        let none = escape(&me(), &train, &CFG, grid, 0.0, Some(slow)).unwrap();
+        assert_eq!(none.speed, 100.0);
+        // with a clear course, the speed holds exactly
+        let far = [body(2, Vector3::new(0.0, 5000.0, 0.0), Vector3::zeros())];
+        let held = escape(&me(), &far, &CFG, grid, within, Some(slow)).unwrap();
+        assert_eq!((held.speed, held.turn), (100.0, 0.0));
     }
 }

@@ -29,7 +29,8 @@
 //! `sim::sense::MAX_TRACKED` (1 024) bodies per UAV — at most 4 096
 //! candidates × 1 024 bodies per decision, whatever the scene; the
 //! escape adds at most [`EscapeGrid::candidates`] (65 by default, at most
-//! 129 × 33 = 4 257, the scene's validated bound) × 1 024.
+//! 129 × 33 × 9 = 38 313 with 8 slower speeds, the scene's validated
+//! bound) × 1 024.
 
 mod alert;
 mod alert_bands;
@@ -49,7 +50,7 @@ pub use alert_bands::{AlertBands, LevelBand, LevelBands, alert_bands};
 pub use bands::{Band, Bands, bands, flight_path_bands, heading_bands, speed_bands};
 pub use body::{Body, Maneuver, Own, PlainBody, PlanConfig, PlanConfigError, Threat};
 pub use cylinder::{Cylinder, MAX_CYLINDER_SIZE};
-pub use escape::{Escape, EscapeGrid, escape, escape_is_due};
+pub use escape::{Escape, EscapeGrid, SpeedChange, escape, escape_is_due};
 pub use gain::{GainPolicy, gain_for};
 pub use pair::{cancelling_pair_fix, pair_mirror, pair_side, reciprocal_side};
 pub use search::{

@@ -6,7 +6,9 @@
 use glam::DVec3;
 
 use super::{GainSpec, MAX_NAME_BYTES, MAX_WAYPOINTS, ObstacleSpec, SceneError, UavSpec};
-use crate::sim::limits::{MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MIN_UAV_SPEED};
+use crate::sim::limits::{
+    MAX_COORDINATE, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_RATE, MIN_UAV_SPEED,
+};
 use crate::sim::{Flight, GainPolicy, Obstacle, ObstacleBundle, Uav, UavBundle};
 
 /// What a listed UAV takes when it leaves a field out: the scene's
@@ -16,6 +18,8 @@ pub(super) struct UavDefaults {
     pub gain: Option<GainSpec>,
     /// Maximum overload, g.
     pub overload: f64,
+    /// The guidance section's largest deliberate speed rate, m/s², if any.
+    pub speed_rate: Option<f64>,
     /// The time step, s (a sensor's latency is whole steps of it).
     pub dt: f64,
 }
@@ -250,6 +254,14 @@ impl Check<'_> {
         }
         if !u.avoids {
             uav = uav.without_avoidance();
+        }
+        let rate = u
+            .max_speed_rate_mps2
+            .map(|v| self.bounded(&u.name, "max_speed_rate_mps2", v, MAX_SPEED_RATE))
+            .transpose()?
+            .or(defaults.speed_rate);
+        if let Some(rate) = rate {
+            uav = uav.with_speed_control(speed, rate);
         }
         if let Some(s) = &u.sensor {
             let model = super::sensor_section::sensor(s, defaults.dt)

@@ -127,6 +127,13 @@ pub struct GuidanceSpec {
     /// Default maximum overload, g (default 5).
     #[serde(default)]
     pub max_overload_g: Option<f64>,
+    /// Default largest deliberate speed rate, m/s² (default none: constant
+    /// speed but for the PN command's component along the velocity). With
+    /// it every UAV may slow down in the escape (`escape: Grid(…, speeds:
+    /// K)`) down to its lowest speed and returns to its starting speed when
+    /// no manoeuvre is under way ([`crate::sim::SpeedControl`]).
+    #[serde(default)]
+    pub max_speed_rate_mps2: Option<f64>,
     /// Convergence tolerance, degrees (default 0.1).
     #[serde(default)]
     pub convergence_tolerance_deg: Option<f64>,
@@ -167,6 +174,10 @@ pub enum EscapeSpec {
         headings: u32,
         /// Flight-path steps each way, at most 16.
         climbs: u32,
+        /// Slower speeds, at most 8 (default 0: the current speed only);
+        /// only for UAVs with a speed rate (`max_speed_rate_mps2`).
+        #[serde(default)]
+        speeds: u32,
     },
 }
 
@@ -311,6 +322,10 @@ pub struct UavSpec {
     /// Maximum overload, g (default: the guidance default).
     #[serde(default)]
     pub max_overload_g: Option<f64>,
+    /// Largest deliberate speed rate, m/s² (default: the guidance default;
+    /// its cruise speed is `speed_mps`).
+    #[serde(default)]
+    pub max_speed_rate_mps2: Option<f64>,
     /// Gain policy (default: the guidance default).
     #[serde(default)]
     pub gain: Option<GainSpec>,

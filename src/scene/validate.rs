@@ -11,7 +11,9 @@ use crate::scene::generators::{
     Antipodal, CrossingFlows, Fleet, Generated, Grid, Layout, ObstacleBox, Occupancy,
 };
 use crate::sim::SimConfig;
-use crate::sim::limits::{MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED};
+use crate::sim::limits::{
+    MAX_COORDINATE, MAX_DT, MAX_GRAVITY, MAX_OVERLOAD_G, MAX_SPEED, MAX_SPEED_RATE,
+};
 use crate::verify::VerifyConfig;
 
 use super::check::{Check, UavDefaults};
@@ -70,7 +72,12 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         occupied.insert(u.motion.position, u.uav.radius);
     }
     for (k, spec) in f.generators.iter().enumerate() {
-        let made = generate(c, k, spec, &defaults, &mut occupied)?;
+        let mut made = generate(c, k, spec, &defaults, &mut occupied)?;
+        if let Some(rate) = defaults.speed_rate {
+            for b in &mut made.uavs {
+                b.uav = b.uav.clone().with_speed_control(b.flight.speed, rate);
+            }
+        }
         obstacles.extend(
             made.obstacles
                 .into_iter()
@@ -468,18 +475,39 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
     match g.escape {
         None => {}
         Some(EscapeSpec::Off) => config.escape = None,
-        Some(EscapeSpec::Grid { headings, climbs }) => {
-            if headings > 64 || climbs > 16 || headings + climbs == 0 {
+        Some(EscapeSpec::Grid {
+            headings,
+            climbs,
+            speeds,
+        }) => {
+            if headings > 64 || climbs > 16 || headings + climbs == 0 || speeds > 8 {
                 return Err(bad(
                     "guidance",
                     "escape",
                     format!(
-                        "headings must be at most 64 and climbs at most 16, not both 0; \
-                         got headings {headings} and climbs {climbs}"
+                        "headings must be at most 64 and climbs at most 16, not both 0, \
+                         speeds at most 8; got headings {headings}, climbs {climbs} and \
+                         speeds {speeds}"
                     ),
                 ));
             }
-            config.escape = Some(crate::plan::EscapeGrid { headings, climbs });
+            let rated = g.max_speed_rate_mps2.is_some()
+                || f.uavs.iter().any(|u| u.max_speed_rate_mps2.is_some());
+            if speeds > 0 && !rated {
+                return Err(bad(
+                    "guidance",
+                    "escape",
+                    format!(
+                        "speeds {speeds} needs a speed rate: set \
+                         guidance.max_speed_rate_mps2 (or a UAV's)"
+                    ),
+                ));
+            }
+            config.escape = Some(crate::plan::EscapeGrid {
+                headings,
+                climbs,
+                speeds,
+            });
         }
     }
     config.sensor = f
@@ -530,10 +558,15 @@ fn settings(c: Check, f: &SceneFile) -> Result<Settings, SceneError> {
         Some(v) => bounded("guidance", "max_overload_g", v, MAX_OVERLOAD_G)?,
         None => crate::sim::limits::DEFAULT_MAX_OVERLOAD_G,
     };
+    let speed_rate = g
+        .max_speed_rate_mps2
+        .map(|v| bounded("guidance", "max_speed_rate_mps2", v, MAX_SPEED_RATE))
+        .transpose()?;
     let defaults = UavDefaults {
         dt,
         gain: g.gain,
         overload: default_overload,
+        speed_rate,
     };
     Ok(Settings {
         config,

@@ -32,6 +32,22 @@ pub struct Uav {
     /// Its own sensor model, instead of [`super::SimConfig::sensor`]
     /// (default `None`: the scene's; a perfect one senses perfectly).
     pub sensor: Option<Box<super::sensor_model::SensorModel>>,
+    /// Deliberate speed changes (default `None`: the guidance changes the
+    /// speed only through the PN command's component along the velocity).
+    pub speed_control: Option<SpeedControl>,
+}
+
+/// A UAV's deliberate speed changes: the escape ([`crate::plan::escape`],
+/// with [`crate::plan::EscapeGrid::speeds`]) may slow it down to its
+/// `min_speed`, and with no manoeuvre under way it returns to `cruise`,
+/// in both cases at most `max_rate` along its velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpeedControl {
+    /// The speed it returns to, m/s (within its speed limits).
+    pub cruise: f64,
+    /// The largest deliberate speed rate, m/s² (> 0, at most
+    /// [`super::limits::MAX_SPEED_RATE`]).
+    pub max_rate: f64,
 }
 
 /// The defaults: a point UAV (radius 0 m) with the paper's maximum overload
@@ -48,6 +64,7 @@ impl Default for Uav {
             max_speed: f64::INFINITY,
             avoids: true,
             sensor: None,
+            speed_control: None,
         }
     }
 }
@@ -99,6 +116,13 @@ impl Uav {
     pub fn with_speed_limits(mut self, min_speed: f64, max_speed: f64) -> Self {
         self.min_speed = min_speed;
         self.max_speed = max_speed;
+        self
+    }
+
+    /// With deliberate speed changes: back to `cruise` (m/s), at most
+    /// `max_rate` (m/s²) ([`SpeedControl`]).
+    pub fn with_speed_control(mut self, cruise: f64, max_rate: f64) -> Self {
+        self.speed_control = Some(SpeedControl { cruise, max_rate });
         self
     }
 

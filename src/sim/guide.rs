@@ -245,7 +245,7 @@ pub fn guide_uavs(
                 }
             }
         }
-        if eval.is_empty() && at_rest(uav, motion, v_uav, g, cfg) {
+        if eval.is_empty() && at_rest(uav, flight, motion, v_uav, g, cfg) {
             return;
         }
         skips.clear();

@@ -20,6 +20,10 @@ pub const MIN_UAV_SPEED: f64 = 1e-3;
 /// UAVs 1.5 × their speed.
 pub const MAX_SPEED_LIMIT: f64 = 2.0 * MAX_SPEED;
 
+/// The largest deliberate speed rate of a UAV, m/s² (100 g: the overload
+/// bound's).
+pub const MAX_SPEED_RATE: f64 = 100.0 * 9.80665;
+
 /// The largest maximum overload, g.
 pub const MAX_OVERLOAD_G: f64 = 100.0;
 

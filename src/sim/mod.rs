@@ -284,7 +284,9 @@ pub struct SimConfig {
     /// imminent threat's contact, whose first conflict comes latest, if it comes later than the best tangent's
     /// ([`crate::plan::escape`]); re-chosen every step (default
     /// `Some(EscapeGrid::default())`: 6 heading and 2 climb steps each way,
-    /// 65 candidates). `None`: fly the best tangent.
+    /// 65 candidates, at the current speed; with
+    /// [`crate::plan::EscapeGrid::speeds`], slower speeds too for UAVs with
+    /// a [`SpeedControl`]). `None`: fly the best tangent.
     pub escape: Option<crate::plan::EscapeGrid>,
     /// When rapier's collision pipeline (the BVH refit and the narrow
     /// phase) runs (default [`PhysicsStep::EveryStep`]). The plugin itself

@@ -288,6 +288,20 @@ pub(super) fn validate_uav(
             expected: ">= min_speed and <= 20000 m/s (or infinite: no limit)",
         });
     }
+    if let Some(c) = &uav.speed_control {
+        super::check(
+            "UAV speed_control.max_rate",
+            c.max_rate,
+            c.max_rate > 0.0 && c.max_rate <= super::limits::MAX_SPEED_RATE,
+            "in (0, 980.665] m/s^2",
+        )?;
+        super::check(
+            "UAV speed_control.cruise",
+            c.cruise,
+            c.cruise >= uav.min_speed && c.cruise <= uav.max_speed.min(MAX_SPEED),
+            "within the UAV's speed limits (and <= 10000 m/s)",
+        )?;
+    }
     if !within(motion.position) {
         return Err(SimError::Invalid {
             what: "UAV position",

@@ -14,8 +14,8 @@ use crate::guidance::{
     cone::collision_predicted, maneuver_step, plane_decomposition, resume_command,
 };
 use crate::plan::{
-    Escape, Maneuver, Own, Threat, cancelling_pair_fix, choose_side, escape, escape_is_due,
-    gain_for, pair_side, plan_holds, plan_maneuver,
+    Escape, Maneuver, Own, SpeedChange, Threat, cancelling_pair_fix, choose_side, escape,
+    escape_is_due, gain_for, pair_side, plan_holds, plan_maneuver,
 };
 use crate::sim::components::{Flight, Guidance, Mode, Motion, Neighbor, Neighbors, Uav};
 use crate::sim::convert::to_na;
@@ -291,6 +291,10 @@ pub(super) fn guide_core(
         },
     };
     let plan_cfg = cfg.plan_config();
+    let slow = uav.speed_control.map(|c| SpeedChange {
+        min_speed: uav.min_speed,
+        max_rate: c.max_rate,
+    });
     let mut decision: Option<(usize, PlaneDecomposition, ConeCheck, Side)> = None;
     let mut escaped: Option<Escape> = None;
     if let Some((ci, geom, check)) = current.as_ref()
@@ -325,7 +329,7 @@ pub(super) fn guide_core(
             escaped = cfg
                 .escape
                 .filter(|_| escape_is_due(&own, plan.first_conflict))
-                .and_then(|grid| escape(&own, all.get(), &plan_cfg, grid, within))
+                .and_then(|grid| escape(&own, all.get(), &plan_cfg, grid, within, slow))
                 .filter(|e| e.first_conflict > plan.first_conflict);
             (escaped.is_none() && !same_plan(plan.threat, plan.side))
                 .then_some((plan.threat, plan.side))
@@ -364,6 +368,9 @@ pub(super) fn guide_core(
             Ok(c) => {
                 g.rates = c.rates;
                 g.overload = c.overload;
+                if let Some(sc) = uav.speed_control {
+                    g.rates.speed_rate = speed_rate_to(e.speed, flight.speed, sc.max_rate, cfg.dt);
+                }
             }
             Err(e) => g.error = Some(e),
         }
@@ -451,12 +458,27 @@ pub(super) fn guide_core(
         }
     }
 
-    // No manoeuvre: turn toward the goal, or hold course.
+    // No manoeuvre: turn toward the goal, or hold course; back to the
+    // cruise speed (a change that would create a threat waits, as a turn
+    // does)
+    let recover = uav.speed_control.map_or(0.0, |c| {
+        speed_rate_to(c.cruise, flight.speed, c.max_rate, cfg.dt)
+    });
     if let Some(goal) = uav.goal {
         if g.mode == Mode::Cruise && straight_at(goal, motion, v_uav) {
+            let rates = crate::guidance::UavRates {
+                speed_rate: recover,
+                ..Default::default()
+            };
+            if !turn_is_unsafe(&state, v_uav, &rates, motion, all, uav, cfg) {
+                g.rates = rates;
+            }
             return;
         }
-        match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant) {
+        match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant).map(|mut c| {
+            c.rates.speed_rate += recover;
+            c
+        }) {
             Ok(c) if turn_is_unsafe(&state, v_uav, &c.rates, motion, all, uav, cfg) => {
                 // hold course this step: the turn would aim at a neighbour
                 g.rates = Default::default();
@@ -476,15 +498,31 @@ pub(super) fn guide_core(
             }
             Err(e) => g.error = Some(e),
         }
-    } else if g.mode == Mode::Resuming {
-        g.mode = Mode::Cruise;
+    } else {
+        if g.mode == Mode::Resuming {
+            g.mode = Mode::Cruise;
+        }
+        let rates = crate::guidance::UavRates {
+            speed_rate: recover,
+            ..Default::default()
+        };
+        if !turn_is_unsafe(&state, v_uav, &rates, motion, all, uav, cfg) {
+            g.rates = rates;
+        }
     }
+}
+
+/// The speed rate that brings `speed` to `target` within a step, at most
+/// `max_rate` (m/s²) either way (exactly 0 at the target).
+fn speed_rate_to(target: f64, speed: f64, max_rate: f64, dt: f64) -> f64 {
+    ((target - speed) / dt).clamp(-max_rate, max_rate)
 }
 
 /// Would the velocity after one step of `rates` be on collision course (cone
 /// and horizon) with a neighbour the current velocity is not on collision
 /// course with? Turning back toward a goal must not create a threat at short
-/// range (found by the crossing-flow scenes: UAVs resuming into each other).
+/// range (found by the crossing-flow scenes: UAVs resuming into each other);
+/// nor may speeding back up to the cruise speed.
 fn turn_is_unsafe(
     state: &UavState,
     velocity: DVec3,
@@ -499,7 +537,12 @@ fn turn_is_unsafe(
     }
     let neighbors = all.get();
     let (heading, flight_path) = rates.advance_angles(state.heading, state.flight_path, cfg.dt);
-    let next = crate::guidance::geometry::velocity_from_angles(state.speed, heading, flight_path);
+    let speed = if rates.speed_rate == 0.0 {
+        state.speed
+    } else {
+        (state.speed + rates.speed_rate * cfg.dt).clamp(uav.min_speed, uav.max_speed)
+    };
+    let next = crate::guidance::geometry::velocity_from_angles(speed, heading, flight_path);
     let now = to_na(velocity);
     neighbors.iter().any(|n| {
         let los = to_na(n.position - motion.position);
@@ -531,18 +574,21 @@ fn straight_at(goal: DVec3, motion: &Motion, v_uav: DVec3) -> bool {
 }
 
 /// A cruising UAV with nothing to read this step and flying straight at
-/// its goal: [`guide_core`] would change nothing (no threat, no turn, its
-/// command and state already at rest), so it is skipped. Most UAV-steps
+/// its goal at its cruise speed: [`guide_core`] would change nothing (no
+/// threat, no turn, no speed change, its command and state already at
+/// rest), so it is skipped. Most UAV-steps
 /// of an uncrowded scene (the 10 000-UAV sphere: about 40 % of the
 /// guidance's instructions, against a full pass).
 pub(super) fn at_rest(
     uav: &Uav,
+    flight: &Flight,
     motion: &Motion,
     v_uav: DVec3,
     g: &Guidance,
     cfg: &SimConfig,
 ) -> bool {
     g.mode == Mode::Cruise
+        && uav.speed_control.is_none_or(|c| flight.speed == c.cruise)
         && g.threat.is_none()
         && g.rates == Default::default()
         && g.overload == 0.0
