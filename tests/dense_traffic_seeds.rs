@@ -7,7 +7,10 @@
 //!   every generator seed from 1 to 20;
 //! * `sphere_1000` with the seed pairs (1, 2), (3, 4), (5, 6), (7, 8),
 //!   (9, 10) (UAV generator, obstacle generator);
-//! * `ring_64`, the same ring with 256 UAVs, `grids_head_on`.
+//! * `ring_64`, the same ring with 256 UAVs, `grids_head_on`;
+//! * with speed changes (`max_speed_rate_mps2`, the escape's `speeds`):
+//!   the same sphere seed pairs, and the sphere scaled to 3 000 UAVs,
+//!   which collides without them.
 //!
 //! The speed limits hold by construction (the actuator clamps every
 //! step's speed to the UAV's limits, `sim::physics`); the overload is
@@ -163,4 +166,77 @@ fn the_escape_clears_the_crossing_seed_the_tangents_do_not() {
         without.collisions > 0,
         "seed 9 collides without the escape (the test tests something)"
     );
+}
+
+/// `sphere_1000.ron`'s guidance with speed changes: a speed rate of
+/// 10 m/s² and an escape that may also slow down, in 4 steps
+/// (`guidance.max_speed_rate_mps2`, `escape: Grid(…, speeds: 4)`).
+const SPEED_CHANGES: (&str, &str) = (
+    "sensing_range_m: 800.0)",
+    "sensing_range_m: 800.0, max_speed_rate_mps2: 10.0, \
+     escape: Grid(headings: 6, climbs: 2, speeds: 4))",
+);
+
+/// `sphere_1000.ron` with 3 000 UAVs at the same spacing (radius 8 660 m,
+/// 300 obstacles in a box √3 times as wide, 700 s), optionally with
+/// [`SPEED_CHANGES`].
+fn sphere_3000(speed_changes: bool) -> String {
+    let mut edits = vec![
+        (
+            "uavs: 1000, radius_m: 5000.0",
+            "uavs: 3000, radius_m: 8660.0".to_string(),
+        ),
+        ("count: 100,", "count: 300,".into()),
+        (
+            "min_m: (-3000, -3000, -3000), max_m: (3000, 3000, 3000)",
+            "min_m: (-5196, -5196, -5196), max_m: (5196, 5196, 5196)".into(),
+        ),
+        ("duration_s: 400.0", "duration_s: 700.0".into()),
+    ];
+    if speed_changes {
+        edits.push((SPEED_CHANGES.0, SPEED_CHANGES.1.into()));
+    }
+    edited("scenes/sphere_1000.ron", &edits)
+}
+
+/// With speed changes the UAVs return to their cruise speed (50 m/s)
+/// between manoeuvres and may slow down where every turn meets someone:
+/// the sphere seed pairs above stay collision-free, and so does the
+/// 3 000-UAV sphere, which collides without them (next test). The speed
+/// limits (0.5–1.5 × 50 m/s) hold by construction, the overload is
+/// asserted.
+#[test]
+fn speed_changes_keep_the_spheres_collision_free() {
+    let mut failures = Vec::new();
+    for k in 0..5u64 {
+        let (uavs, obstacles) = (2 * k + 1, 2 * k + 2);
+        let text = edited(
+            "scenes/sphere_1000.ron",
+            &[
+                ("seed: 1, jitter", format!("seed: {uavs}, jitter")),
+                (
+                    "count: 100, seed: 2,",
+                    format!("count: 100, seed: {obstacles},"),
+                ),
+                (SPEED_CHANGES.0, SPEED_CHANGES.1.into()),
+            ],
+        );
+        let label = format!("sphere seeds ({uavs}, {obstacles}), speed changes");
+        let s = run(&label, &text);
+        assert!(s.key.escape_steps > 0, "{label}");
+        failures.extend(faults(&label, &text, &s, 1000));
+    }
+    let text = sphere_3000(true);
+    let label = "3 000-UAV sphere, speed changes";
+    failures.extend(faults(label, &text, &run(label, &text), 3000));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The 3 000-UAV sphere at constant speed (but for PN's own component
+/// along the velocity) collides: the test above tests something.
+#[test]
+fn the_3000_uav_sphere_collides_without_speed_changes() {
+    let text = sphere_3000(false);
+    let s = run("3 000-UAV sphere", &text);
+    assert!(s.collisions > 0, "{:?}", s.key);
 }
