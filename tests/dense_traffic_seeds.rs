@@ -110,22 +110,29 @@ fn crossing_flows_seeds_1_to_20_are_collision_free() {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
+/// `sphere_1000.ron` with the `k`-th seed pair, (2k + 1, 2k + 2), and
+/// the further `edits`; its label.
+fn sphere_pair(k: u64, edits: &[(&str, String)]) -> (String, String) {
+    let (uavs, obstacles) = (2 * k + 1, 2 * k + 2);
+    let mut all = vec![
+        ("seed: 1, jitter", format!("seed: {uavs}, jitter")),
+        (
+            "count: 100, seed: 2,",
+            format!("count: 100, seed: {obstacles},"),
+        ),
+    ];
+    all.extend_from_slice(edits);
+    (
+        format!("sphere seeds ({uavs}, {obstacles})"),
+        edited("scenes/sphere_1000.ron", &all),
+    )
+}
+
 #[test]
 fn sphere_seed_pairs_are_collision_free() {
     let mut failures = Vec::new();
     for k in 0..5u64 {
-        let (uavs, obstacles) = (2 * k + 1, 2 * k + 2);
-        let text = edited(
-            "scenes/sphere_1000.ron",
-            &[
-                ("seed: 1, jitter", format!("seed: {uavs}, jitter")),
-                (
-                    "count: 100, seed: 2,",
-                    format!("count: 100, seed: {obstacles},"),
-                ),
-            ],
-        );
-        let label = format!("sphere seeds ({uavs}, {obstacles})");
+        let (label, text) = sphere_pair(k, &[]);
         failures.extend(faults(&label, &text, &run(&label, &text), 1000));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -209,19 +216,8 @@ fn sphere_3000(speed_changes: bool) -> String {
 fn speed_changes_keep_the_spheres_collision_free() {
     let mut failures = Vec::new();
     for k in 0..5u64 {
-        let (uavs, obstacles) = (2 * k + 1, 2 * k + 2);
-        let text = edited(
-            "scenes/sphere_1000.ron",
-            &[
-                ("seed: 1, jitter", format!("seed: {uavs}, jitter")),
-                (
-                    "count: 100, seed: 2,",
-                    format!("count: 100, seed: {obstacles},"),
-                ),
-                (SPEED_CHANGES.0, SPEED_CHANGES.1.into()),
-            ],
-        );
-        let label = format!("sphere seeds ({uavs}, {obstacles}), speed changes");
+        let (label, text) = sphere_pair(k, &[(SPEED_CHANGES.0, SPEED_CHANGES.1.into())]);
+        let label = format!("{label}, speed changes");
         let s = run(&label, &text);
         assert!(s.key.escape_steps > 0, "{label}");
         failures.extend(faults(&label, &text, &s, 1000));

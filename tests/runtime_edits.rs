@@ -5,24 +5,18 @@
 //! changed `dt` or an invalid configuration is undone with an event, a
 //! valid change is kept.
 
+mod common;
+
 use bevy_ecs::prelude::*;
 use glam::DVec3;
 use pn_avoid::sim::*;
 
 fn world() -> (World, Schedule) {
-    let mut world = World::new();
-    let mut schedule = Schedule::default();
-    install(
-        &mut world,
-        &mut schedule,
-        SimConfig {
-            dt: 0.05,
-            sensing_range: 5_000.0,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    (world, schedule)
+    common::world_with(SimConfig {
+        dt: 0.05,
+        sensing_range: 5_000.0,
+        ..Default::default()
+    })
 }
 
 fn uav(world: &mut World) -> Entity {

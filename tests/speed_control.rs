@@ -10,18 +10,10 @@ use bevy_ecs::prelude::*;
 use pn_avoid::prelude::*;
 
 fn world() -> (World, Schedule) {
-    let mut world = World::new();
-    let mut schedule = Schedule::default();
-    install(
-        &mut world,
-        &mut schedule,
-        SimConfig {
-            dt: 0.05,
-            ..Default::default()
-        },
-    )
-    .unwrap();
-    (world, schedule)
+    common::world_with(SimConfig {
+        dt: 0.05,
+        ..Default::default()
+    })
 }
 
 fn level(speed: f64) -> Flight {

@@ -54,3 +54,14 @@ pub fn head_on_pass(x0: f64, dz: f64, duration: f64, sections: &str) -> String {
             ])"#
     )
 }
+
+/// A world with the plugin's systems installed under `cfg`, and its
+/// schedule.
+pub fn world_with(
+    cfg: pn_avoid::sim::SimConfig,
+) -> (bevy_ecs::world::World, bevy_ecs::schedule::Schedule) {
+    let mut world = bevy_ecs::world::World::new();
+    let mut schedule = bevy_ecs::schedule::Schedule::default();
+    pn_avoid::sim::install(&mut world, &mut schedule, cfg).unwrap();
+    (world, schedule)
+}
