@@ -75,7 +75,10 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         let mut made = generate(c, k, spec, &defaults, &mut occupied)?;
         if let Some(rate) = defaults.speed_rate {
             for b in &mut made.uavs {
-                b.uav = b.uav.clone().with_speed_control(b.flight.speed, rate);
+                b.uav.speed_control = Some(crate::sim::SpeedControl {
+                    cruise: b.flight.speed,
+                    max_rate: rate,
+                });
             }
         }
         obstacles.extend(

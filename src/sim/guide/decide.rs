@@ -466,13 +466,7 @@ pub(super) fn guide_core(
     });
     if let Some(goal) = uav.goal {
         if g.mode == Mode::Cruise && straight_at(goal, motion, v_uav) {
-            let rates = crate::guidance::UavRates {
-                speed_rate: recover,
-                ..Default::default()
-            };
-            if !turn_is_unsafe(&state, v_uav, &rates, motion, all, uav, cfg) {
-                g.rates = rates;
-            }
+            hold_course(g, recover, &state, v_uav, motion, all, uav, cfg);
             return;
         }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant).map(|mut c| {
@@ -502,13 +496,29 @@ pub(super) fn guide_core(
         if g.mode == Mode::Resuming {
             g.mode = Mode::Cruise;
         }
-        let rates = crate::guidance::UavRates {
-            speed_rate: recover,
-            ..Default::default()
-        };
-        if !turn_is_unsafe(&state, v_uav, &rates, motion, all, uav, cfg) {
-            g.rates = rates;
-        }
+        hold_course(g, recover, &state, v_uav, motion, all, uav, cfg);
+    }
+}
+
+/// Hold course, changing speed at `speed_rate` (the return to the cruise
+/// speed) unless that would create a threat ([`turn_is_unsafe`]).
+#[allow(clippy::too_many_arguments)]
+fn hold_course(
+    g: &mut Guidance,
+    speed_rate: f64,
+    state: &UavState,
+    velocity: DVec3,
+    motion: &Motion,
+    all: &mut AllSensed<'_>,
+    uav: &Uav,
+    cfg: &SimConfig,
+) {
+    let rates = crate::guidance::UavRates {
+        speed_rate,
+        ..Default::default()
+    };
+    if !turn_is_unsafe(state, velocity, &rates, motion, all, uav, cfg) {
+        g.rates = rates;
     }
 }
 
