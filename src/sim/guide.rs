@@ -258,6 +258,7 @@ pub fn guide_uavs(
             range: cfg.sensing_range,
             buf: all,
             filled: false,
+            own_dv: moved.then_some(physics.accel_bound * cfg.dt),
         };
         guide_core(
             me,

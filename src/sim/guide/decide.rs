@@ -33,10 +33,26 @@ pub(super) enum AllSensed<'a> {
         range: f64,
         buf: &'a mut Vec<Neighbor>,
         filled: bool,
+        /// The largest change of the UAV's own velocity in one step that
+        /// every live certificate covers, m/s (`None`: they assume it
+        /// keeps its velocity). See [`AllSensed::certifies`].
+        own_dv: Option<f64>,
     },
 }
 
 impl AllSensed<'_> {
+    /// Do the schedule's certificates cover a change of the UAV's own
+    /// velocity by `dv` (m/s) this step? Then no body certified threat-free
+    /// can be predicted a threat at the next step, and a turn need only be
+    /// checked against the bodies evaluated this step (those due). Every
+    /// live certificate was issued under the bound on both bodies'
+    /// accelerations once the UAV's velocity changes: a UAV that was
+    /// still has its certificates renewed on its first step moving
+    /// (`super::guide_uavs`), and a change beyond the bound voids them all.
+    fn certifies(&self, dv: f64) -> bool {
+        matches!(self, AllSensed::Lazy { own_dv: Some(b), .. } if dv <= *b)
+    }
+
     pub(super) fn get(&mut self) -> &[Neighbor] {
         match self {
             AllSensed::Slice(s) => s,
@@ -48,6 +64,7 @@ impl AllSensed<'_> {
                 range,
                 buf,
                 filled,
+                ..
             } => {
                 if !*filled {
                     buf.clear();
@@ -466,14 +483,25 @@ pub(super) fn guide_core(
     });
     if let Some(goal) = uav.goal {
         if g.mode == Mode::Cruise && straight_at(goal, motion, v_uav) {
-            hold_course(g, recover, &state, v_uav, motion, all, uav, cfg);
+            hold_course(
+                g,
+                recover,
+                &state,
+                v_uav,
+                motion,
+                (neighbors, all),
+                uav,
+                cfg,
+            );
             return;
         }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant).map(|mut c| {
             c.rates.speed_rate += recover;
             c
         }) {
-            Ok(c) if turn_is_unsafe(&state, v_uav, &c.rates, motion, all, uav, cfg) => {
+            Ok(c)
+                if turn_is_unsafe(&state, v_uav, &c.rates, motion, (neighbors, all), uav, cfg) =>
+            {
                 // hold course this step: the turn would aim at a neighbour
                 g.rates = Default::default();
                 g.mode = if c.angle_to_goal <= cfg.convergence_tolerance {
@@ -496,9 +524,21 @@ pub(super) fn guide_core(
         if g.mode == Mode::Resuming {
             g.mode = Mode::Cruise;
         }
-        hold_course(g, recover, &state, v_uav, motion, all, uav, cfg);
+        hold_course(
+            g,
+            recover,
+            &state,
+            v_uav,
+            motion,
+            (neighbors, all),
+            uav,
+            cfg,
+        );
     }
 }
+
+/// The bodies evaluated this step, and every sensed body.
+type Sensed<'n, 'a> = (&'n [Neighbor], &'n mut AllSensed<'a>);
 
 /// Hold course, changing speed at `speed_rate` (the return to the cruise
 /// speed) unless that would create a threat ([`turn_is_unsafe`]).
@@ -509,7 +549,7 @@ fn hold_course(
     state: &UavState,
     velocity: DVec3,
     motion: &Motion,
-    all: &mut AllSensed<'_>,
+    bodies: Sensed<'_, '_>,
     uav: &Uav,
     cfg: &SimConfig,
 ) {
@@ -517,7 +557,7 @@ fn hold_course(
         speed_rate,
         ..Default::default()
     };
-    if !turn_is_unsafe(state, velocity, &rates, motion, all, uav, cfg) {
+    if !turn_is_unsafe(state, velocity, &rates, motion, bodies, uav, cfg) {
         g.rates = rates;
     }
 }
@@ -532,20 +572,21 @@ fn speed_rate_to(target: f64, speed: f64, max_rate: f64, dt: f64) -> f64 {
 /// and horizon) with a neighbour the current velocity is not on collision
 /// course with? Turning back toward a goal must not create a threat at short
 /// range (found by the crossing-flow scenes: UAVs resuming into each other);
-/// nor may speeding back up to the cruise speed.
+/// nor may speeding back up to the cruise speed. Checked against the
+/// bodies evaluated this step when the schedule's certificates cover the
+/// change ([`AllSensed::certifies`]), else against every sensed body.
 fn turn_is_unsafe(
     state: &UavState,
     velocity: DVec3,
     rates: &crate::guidance::UavRates,
     motion: &Motion,
-    all: &mut AllSensed<'_>,
+    (evaluated, all): Sensed<'_, '_>,
     uav: &Uav,
     cfg: &SimConfig,
 ) -> bool {
     if *rates == crate::guidance::UavRates::default() {
         return false;
     }
-    let neighbors = all.get();
     let (heading, flight_path) = rates.advance_angles(state.heading, state.flight_path, cfg.dt);
     let speed = if rates.speed_rate == 0.0 {
         state.speed
@@ -554,6 +595,11 @@ fn turn_is_unsafe(
     };
     let next = crate::guidance::geometry::velocity_from_angles(speed, heading, flight_path);
     let now = to_na(velocity);
+    let neighbors = if all.certifies((next - now).norm()) {
+        evaluated
+    } else {
+        all.get()
+    };
     neighbors.iter().any(|n| {
         let los = to_na(n.position - motion.position);
         let w = to_na(n.velocity);
