@@ -6,7 +6,13 @@
 //! cover dense crossing traffic (UAV–UAV and moving obstacles), head-on
 //! grids, a ring converging on its centre (collisions included: they must
 //! match too), and an obstacle patrolling waypoints (its turns exceed the
-//! acceleration bound and void the certificates).
+//! acceleration bound and void the certificates). With the schedule a
+//! UAV's turn back to its goal is checked only against the bodies due
+//! that step (`AllSensed::certifies` in `src/sim/guide/decide.rs`); a
+//! certified body could differ from the full check only when the turned
+//! line would meet its sphere within the first step or graze it by less
+//! than a step's acceleration (a_max dt², centimetres), and these scenes
+//! show no such case.
 
 use bevy_ecs::prelude::*;
 use pn_avoid::run;
