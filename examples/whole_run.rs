@@ -12,10 +12,12 @@
 //! ORCA/PN ratio in each second of scene time.
 //! Writes every step to a CSV and draws the cost against scene time.
 //!
-//! `cargo run --release --example whole_run -- [crossing|sphere] N [--max-steps K] [--when-sensed] [--csv FILE] [--png FILE]`
+//! `cargo run --release --example whole_run -- [crossing|sphere] N [--max-steps K] [--when-sensed] [--pn-only] [--csv FILE] [--png FILE]`
 //!
 //! `--when-sensed`: both variants run rapier's collision pipeline only
 //! before a due BVH query (`PhysicsStep::WhenSensed`, as scene runs do).
+//! `--pn-only`: PN alone, no ORCA run and no ratio (ORCA's run of the
+//! 10 000-UAV scenes takes a quarter of an hour).
 
 use std::time::Instant;
 
@@ -138,8 +140,14 @@ fn main() {
     });
     let dt = common::bench_config().dt;
     let per_second = (1.0 / dt).round() as usize;
+    let pn_only = args.iter().any(|a| a == "--pn-only");
+    let variants: &[(&str, bool)] = if pn_only {
+        &[("PN", false)]
+    } else {
+        &[("PN", false), ("ORCA", true)]
+    };
     let mut runs = Vec::new();
-    for (name, orca) in [("PN", false), ("ORCA", true)] {
+    for &(name, orca) in variants {
         let steps = run(kind, n, orca, max_steps, when);
         let total = |s: &Step| s.step_s;
         let avoid = |s: &Step| s.avoid_s;
@@ -169,13 +177,16 @@ fn main() {
         runs.push((name, steps));
     }
     // the avoidance ratio by phase: per second of scene time
-    let (pn, orca) = (&runs[0].1, &runs[1].1);
-    let ratios: Vec<f64> = pn
-        .chunks(per_second)
-        .zip(orca.chunks(per_second))
-        .map(|(a, b)| per_uav(b, n, |s| s.avoid_s) / per_uav(a, n, |s| s.avoid_s))
-        .collect();
-    if !ratios.is_empty() {
+    let pn = &runs[0].1;
+    let ratios: Vec<f64> = runs.get(1).map_or(Vec::new(), |(_, orca)| {
+        pn.chunks(per_second)
+            .zip(orca.chunks(per_second))
+            .map(|(a, b)| per_uav(b, n, |s| s.avoid_s) / per_uav(a, n, |s| s.avoid_s))
+            .collect()
+    });
+    if let Some((_, orca)) = runs.get(1)
+        && !ratios.is_empty()
+    {
         let min = ratios.iter().copied().fold(f64::INFINITY, f64::min);
         let at = ratios.iter().position(|&r| r == min).unwrap_or(0);
         println!(

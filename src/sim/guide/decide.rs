@@ -481,27 +481,23 @@ pub(super) fn guide_core(
     let recover = uav.speed_control.map_or(0.0, |c| {
         speed_rate_to(c.cruise, flight.speed, c.max_rate, cfg.dt)
     });
+    let course = Course {
+        state: &state,
+        velocity: v_uav,
+        motion,
+        uav,
+        cfg,
+    };
     if let Some(goal) = uav.goal {
         if g.mode == Mode::Cruise && straight_at(goal, motion, v_uav) {
-            hold_course(
-                g,
-                recover,
-                &state,
-                v_uav,
-                motion,
-                (neighbors, all),
-                uav,
-                cfg,
-            );
+            hold_course(g, recover, &course, (neighbors, all));
             return;
         }
         match resume_command(&state, &to_na(goal), &limit, cfg.resume_time_constant).map(|mut c| {
             c.rates.speed_rate += recover;
             c
         }) {
-            Ok(c)
-                if turn_is_unsafe(&state, v_uav, &c.rates, motion, (neighbors, all), uav, cfg) =>
-            {
+            Ok(c) if turn_is_unsafe(&course, &c.rates, (neighbors, all)) => {
                 // hold course this step: the turn would aim at a neighbour
                 g.rates = Default::default();
                 g.mode = if c.angle_to_goal <= cfg.convergence_tolerance {
@@ -524,40 +520,32 @@ pub(super) fn guide_core(
         if g.mode == Mode::Resuming {
             g.mode = Mode::Cruise;
         }
-        hold_course(
-            g,
-            recover,
-            &state,
-            v_uav,
-            motion,
-            (neighbors, all),
-            uav,
-            cfg,
-        );
+        hold_course(g, recover, &course, (neighbors, all));
     }
 }
 
 /// The bodies evaluated this step, and every sensed body.
 type Sensed<'n, 'a> = (&'n [Neighbor], &'n mut AllSensed<'a>);
 
+/// Where a UAV is and how it flies, for checking a change of course or
+/// speed ([`turn_is_unsafe`]).
+struct Course<'a> {
+    state: &'a UavState,
+    /// Its velocity, m/s (`flight.velocity()`).
+    velocity: DVec3,
+    motion: &'a Motion,
+    uav: &'a Uav,
+    cfg: &'a SimConfig,
+}
+
 /// Hold course, changing speed at `speed_rate` (the return to the cruise
 /// speed) unless that would create a threat ([`turn_is_unsafe`]).
-#[allow(clippy::too_many_arguments)]
-fn hold_course(
-    g: &mut Guidance,
-    speed_rate: f64,
-    state: &UavState,
-    velocity: DVec3,
-    motion: &Motion,
-    bodies: Sensed<'_, '_>,
-    uav: &Uav,
-    cfg: &SimConfig,
-) {
+fn hold_course(g: &mut Guidance, speed_rate: f64, course: &Course<'_>, bodies: Sensed<'_, '_>) {
     let rates = crate::guidance::UavRates {
         speed_rate,
         ..Default::default()
     };
-    if !turn_is_unsafe(state, velocity, &rates, motion, bodies, uav, cfg) {
+    if !turn_is_unsafe(course, &rates, bodies) {
         g.rates = rates;
     }
 }
@@ -576,14 +564,17 @@ fn speed_rate_to(target: f64, speed: f64, max_rate: f64, dt: f64) -> f64 {
 /// bodies evaluated this step when the schedule's certificates cover the
 /// change ([`AllSensed::certifies`]), else against every sensed body.
 fn turn_is_unsafe(
-    state: &UavState,
-    velocity: DVec3,
+    course: &Course<'_>,
     rates: &crate::guidance::UavRates,
-    motion: &Motion,
     (evaluated, all): Sensed<'_, '_>,
-    uav: &Uav,
-    cfg: &SimConfig,
 ) -> bool {
+    let Course {
+        state,
+        velocity,
+        motion,
+        uav,
+        cfg,
+    } = course;
     if *rates == crate::guidance::UavRates::default() {
         return false;
     }
@@ -594,7 +585,7 @@ fn turn_is_unsafe(
         (state.speed + rates.speed_rate * cfg.dt).clamp(uav.min_speed, uav.max_speed)
     };
     let next = crate::guidance::geometry::velocity_from_angles(speed, heading, flight_path);
-    let now = to_na(velocity);
+    let now = to_na(*velocity);
     let neighbors = if all.certifies((next - now).norm()) {
         evaluated
     } else {
