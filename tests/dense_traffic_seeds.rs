@@ -236,3 +236,21 @@ fn the_3000_uav_sphere_collides_without_speed_changes() {
     let s = run("3 000-UAV sphere", &text);
     assert!(s.collisions > 0, "{:?}", s.key);
 }
+
+/// Its collisions without speed changes are grazes (0.06–0.66 m deep on
+/// R_p = 10 m): the guidance plans against each neighbour's straight
+/// line while the neighbour manoeuvres too. A margin of 5 % (0.5 m of
+/// R_p instead of 0.05) keeps the same sphere collision-free without
+/// speed changes (BENCHMARKS.md, "A margin against the neighbours'
+/// manoeuvres").
+#[test]
+fn a_five_percent_margin_clears_the_3000_uav_sphere() {
+    let text = sphere_3000(false).replace(
+        "sensing_range_m: 800.0)",
+        "sensing_range_m: 800.0, margin: 0.05)",
+    );
+    assert!(text.contains("margin: 0.05"));
+    let label = "3 000-UAV sphere, 5 % margin";
+    let failures = faults(label, &text, &run(label, &text), 3000);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
