@@ -177,22 +177,20 @@ fn main() {
         runs.push((name, steps));
     }
     // the avoidance ratio by phase: per second of scene time
-    let pn = &runs[0].1;
-    let ratios: Vec<f64> = runs.get(1).map_or(Vec::new(), |(_, orca)| {
-        pn.chunks(per_second)
+    if let [(_, pn), (_, orca)] = &runs[..] {
+        let ratios: Vec<f64> = pn
+            .chunks(per_second)
             .zip(orca.chunks(per_second))
             .map(|(a, b)| per_uav(b, n, |s| s.avoid_s) / per_uav(a, n, |s| s.avoid_s))
-            .collect()
-    });
-    if let Some((_, orca)) = runs.get(1)
-        && !ratios.is_empty()
-    {
-        let min = ratios.iter().copied().fold(f64::INFINITY, f64::min);
-        let at = ratios.iter().position(|&r| r == min).unwrap_or(0);
-        println!(
-            "  avoidance ORCA/PN per 1 s of scene time (both running): lowest {min:.2} (at {at} s), whole run {:.2}",
-            per_uav(orca, n, |s| s.avoid_s) / per_uav(pn, n, |s| s.avoid_s)
-        );
+            .collect();
+        if !ratios.is_empty() {
+            let min = ratios.iter().copied().fold(f64::INFINITY, f64::min);
+            let at = ratios.iter().position(|&r| r == min).unwrap_or(0);
+            println!(
+                "  avoidance ORCA/PN per 1 s of scene time (both running): lowest {min:.2} (at {at} s), whole run {:.2}",
+                per_uav(orca, n, |s| s.avoid_s) / per_uav(pn, n, |s| s.avoid_s)
+            );
+        }
     }
     if let Some(path) = opt("--csv") {
         let mut w = csv::Writer::from_path(&path).expect("csv file");

@@ -185,9 +185,9 @@ const SPEED_CHANGES: (&str, &str) = (
 );
 
 /// `sphere_1000.ron` with 3 000 UAVs at the same spacing (radius 8 660 m,
-/// 300 obstacles in a box √3 times as wide, 700 s), optionally with
-/// [`SPEED_CHANGES`].
-fn sphere_3000(speed_changes: bool) -> String {
+/// 300 obstacles in a box √3 times as wide, 700 s), with the further
+/// `extra` edits (e.g. [`SPEED_CHANGES`]).
+fn sphere_3000(extra: &[(&str, String)]) -> String {
     let mut edits = vec![
         (
             "uavs: 1000, radius_m: 5000.0",
@@ -200,9 +200,7 @@ fn sphere_3000(speed_changes: bool) -> String {
         ),
         ("duration_s: 400.0", "duration_s: 700.0".into()),
     ];
-    if speed_changes {
-        edits.push((SPEED_CHANGES.0, SPEED_CHANGES.1.into()));
-    }
+    edits.extend_from_slice(extra);
     edited("scenes/sphere_1000.ron", &edits)
 }
 
@@ -222,7 +220,7 @@ fn speed_changes_keep_the_spheres_collision_free() {
         assert!(s.key.escape_steps > 0, "{label}");
         failures.extend(faults(&label, &text, &s, 1000));
     }
-    let text = sphere_3000(true);
+    let text = sphere_3000(&[(SPEED_CHANGES.0, SPEED_CHANGES.1.into())]);
     let label = "3 000-UAV sphere, speed changes";
     failures.extend(faults(label, &text, &run(label, &text), 3000));
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -232,7 +230,7 @@ fn speed_changes_keep_the_spheres_collision_free() {
 /// along the velocity) collides: the test above tests something.
 #[test]
 fn the_3000_uav_sphere_collides_without_speed_changes() {
-    let text = sphere_3000(false);
+    let text = sphere_3000(&[]);
     let s = run("3 000-UAV sphere", &text);
     assert!(s.collisions > 0, "{:?}", s.key);
 }
@@ -245,11 +243,10 @@ fn the_3000_uav_sphere_collides_without_speed_changes() {
 /// manoeuvres").
 #[test]
 fn a_five_percent_margin_clears_the_3000_uav_sphere() {
-    let text = sphere_3000(false).replace(
+    let text = sphere_3000(&[(
         "sensing_range_m: 800.0)",
-        "sensing_range_m: 800.0, margin: 0.05)",
-    );
-    assert!(text.contains("margin: 0.05"));
+        "sensing_range_m: 800.0, margin: 0.05)".into(),
+    )]);
     let label = "3 000-UAV sphere, 5 % margin";
     let failures = faults(label, &text, &run(label, &text), 3000);
     assert!(failures.is_empty(), "{}", failures.join("\n"));

@@ -75,10 +75,7 @@ pub(super) fn validate(path: &str, f: SceneFile) -> Result<Scene, SceneError> {
         let mut made = generate(c, k, spec, &defaults, &mut occupied)?;
         if let Some(rate) = defaults.speed_rate {
             for b in &mut made.uavs {
-                b.uav.speed_control = Some(crate::sim::SpeedControl {
-                    cruise: b.flight.speed,
-                    max_rate: rate,
-                });
+                b.uav = std::mem::take(&mut b.uav).with_speed_control(b.flight.speed, rate);
             }
         }
         obstacles.extend(
