@@ -53,6 +53,25 @@ impl AllSensed<'_> {
         matches!(self, AllSensed::Lazy { own_dv: Some(b), .. } if dv <= *b)
     }
 
+    /// Is `test` true of some sensed body? Read in place when the bodies
+    /// were not gathered yet (a turn back to the goal is checked once, at
+    /// the end of a step that planned nothing: copying every body first
+    /// was 7 % of the guidance at the end of the 1 000-UAV crossing).
+    fn any(&mut self, test: impl FnMut(&Neighbor) -> bool) -> bool {
+        match self {
+            AllSensed::Lazy {
+                neighbors,
+                physics,
+                me,
+                position,
+                range,
+                filled: false,
+                ..
+            } => neighbors.sensed(physics, *me, *position, *range).any(test),
+            _ => self.get().iter().any(test),
+        }
+    }
+
     pub(super) fn get(&mut self) -> &[Neighbor] {
         match self {
             AllSensed::Slice(s) => s,
@@ -586,18 +605,18 @@ fn turn_is_unsafe(
     };
     let next = crate::guidance::geometry::velocity_from_angles(speed, heading, flight_path);
     let now = to_na(*velocity);
-    let neighbors = if all.certifies((next - now).norm()) {
-        evaluated
-    } else {
-        all.get()
-    };
-    neighbors.iter().any(|n| {
+    let creates_threat = |n: &Neighbor| {
         let los = to_na(n.position - motion.position);
         let w = to_na(n.velocity);
         let rp = (n.radius + uav.radius) * (1.0 + cfg.margin);
         collision_predicted(&los, &(next - w), rp, cfg.horizon)
             && !collision_predicted(&los, &(now - w), rp, cfg.horizon)
-    })
+    };
+    if all.certifies((next - now).norm()) {
+        evaluated.iter().any(creates_threat)
+    } else {
+        all.any(creates_threat)
+    }
 }
 
 /// The goal is within the tolerance of this step's path.
