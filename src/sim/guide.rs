@@ -148,7 +148,7 @@ pub fn guide_uavs(
         let Scratch {
             eval,
             slots,
-            skips,
+            certified,
             all,
         } = sc;
         eval.clear();
@@ -202,7 +202,9 @@ pub fn guide_uavs(
         nb.velocity = v_uav;
         nb.still = !moved;
         slots.clear();
+        certified.clear();
         let range = cfg.sensing_range;
+        let inflate = 1.0 + cfg.margin;
         // steps since the due steps' base (the lists, and their base,
         // are renewed every `sense_every` steps; when that is long, or
         // the clock runs on without sensing, the base moves up here)
@@ -231,8 +233,26 @@ pub fn guide_uavs(
                 };
                 let d2 = (n.position - motion.position).length_squared();
                 if d2 <= range * range {
-                    eval.push(*n);
-                    slots.push(k);
+                    // certified here, or copied for a full evaluation
+                    match certificate(
+                        n,
+                        motion.position,
+                        v_uav,
+                        uav.radius,
+                        inflate,
+                        g.threat,
+                        cfg,
+                        rel_accel,
+                    ) {
+                        Some(skip) => {
+                            *due = due_after(skip);
+                            certified.push(leaf);
+                        }
+                        None => {
+                            eval.push(*n);
+                            slots.push(k);
+                        }
+                    }
                 } else {
                     // out of range: not read again until it may be within it
                     let s = (v_uav - n.velocity).length();
@@ -248,8 +268,6 @@ pub fn guide_uavs(
         if eval.is_empty() && at_rest(uav, flight, motion, v_uav, g, cfg) {
             return;
         }
-        skips.clear();
-        skips.resize(eval.len(), 0);
         let mut sensed = AllSensed::Lazy {
             neighbors: nb,
             physics,
@@ -259,6 +277,7 @@ pub fn guide_uavs(
             buf: all,
             filled: false,
             own_dv: moved.then_some(physics.accel_bound * cfg.dt),
+            certified,
         };
         guide_core(
             me,
@@ -270,11 +289,11 @@ pub fn guide_uavs(
             &mut sensed,
             g,
             cfg,
-            Some(skips),
-            rel_accel,
+            true,
         );
-        for (&k, &skip) in slots.iter().zip(skips.iter()) {
-            nb.dues[k] = due_after(skip);
+        // (evaluated in full: read again next step)
+        for &k in slots.iter() {
+            nb.dues[k] = due_after(0);
         }
     };
     // Row by row over the tables' columns, so that the next UAV's lists
@@ -333,15 +352,15 @@ struct Scratch {
     eval: Vec<Neighbor>,
     /// Their index among the candidates.
     slots: Vec<usize>,
-    /// The steps each one is certified threat-free for.
-    skips: Vec<u32>,
+    /// The leaves of the bodies certified this step (read, not copied).
+    certified: Vec<u32>,
     /// Every sensed body, filled when needed.
     all: Vec<Neighbor>,
 }
 
 mod decide;
 pub use decide::guide_one;
-use decide::{AllSensed, at_rest, guide_core, longest_window};
+use decide::{AllSensed, at_rest, certificate, guide_core, longest_window};
 
 #[cfg(test)]
 mod tests;

@@ -37,6 +37,9 @@ pub(super) enum AllSensed<'a> {
         /// every live certificate covers, m/s (`None`: they assume it
         /// keeps its velocity). See [`AllSensed::certifies`].
         own_dv: Option<f64>,
+        /// The leaves of the bodies read and certified this step, which
+        /// the evaluated ones do not include (see [`AllSensed::any_due`]).
+        certified: &'a [u32],
     },
 }
 
@@ -51,6 +54,17 @@ impl AllSensed<'_> {
     /// (`super::guide_uavs`), and a change beyond the bound voids them all.
     fn certifies(&self, dv: f64) -> bool {
         matches!(self, AllSensed::Lazy { own_dv: Some(b), .. } if dv <= *b)
+    }
+
+    /// Is `test` true of some body due this step: one of `evaluated`, or
+    /// one certified this step (read in place from the sensing table)? The
+    /// bodies a turn within the certificates' bound is checked against
+    /// ([`AllSensed::certifies`]), as when every due body was copied for
+    /// the evaluation.
+    fn any_due(&self, evaluated: &[Neighbor], mut test: impl FnMut(&Neighbor) -> bool) -> bool {
+        evaluated.iter().any(&mut test)
+            || matches!(self, AllSensed::Lazy { physics, certified, .. }
+                if certified.iter().filter_map(|&leaf| physics.sensed(leaf)).any(test))
     }
 
     /// Is `test` true of some sensed body? Read in place when the bodies
@@ -128,6 +142,57 @@ pub(super) fn longest_window(holds: impl Fn(u32) -> bool) -> u32 {
     }
 }
 
+/// R_p against a body at squared centre distance `d2` (m²), of summed
+/// radii `rp_true` (m): `inflate` × the summed radii, but the summed radii
+/// themselves inside the margin — there the cone of the inflated sphere
+/// does not exist, and without this the guidance dropped its threat on
+/// entering the margin and flew straight into R_p (found by the
+/// late-sensing sweep).
+fn expanded_radius(rp_true: f64, inflate: f64, d2: f64) -> f64 {
+    let rp = rp_true * inflate;
+    if d2 <= rp * rp && d2 > rp_true * rp_true {
+        rp_true
+    } else {
+        rp
+    }
+}
+
+/// The schedule's cheap exact filter, before a sensed body is copied for
+/// [`guide_core`]: the steps its certificate lasts (the longest of
+/// [`WINDOWS`] whose [`ThreatFreeWindow`] holds, or 0) when no collision
+/// is predicted with it; `None` for a body `guide_core` must evaluate in
+/// full — a predicted threat, the current `threat`, or a body inside R_p
+/// ([`expanded_radius`] with `inflate`). `v_uav` is the UAV's velocity,
+/// `rel_accel` the bound on the relative acceleration (m/s²).
+///
+/// [`ThreatFreeWindow`]: crate::guidance::cone::ThreatFreeWindow
+#[allow(clippy::too_many_arguments)]
+pub(super) fn certificate(
+    n: &Neighbor,
+    position: DVec3,
+    v_uav: DVec3,
+    radius: f64,
+    inflate: f64,
+    threat: Option<Entity>,
+    cfg: &SimConfig,
+    rel_accel: f64,
+) -> Option<u32> {
+    let los = n.position - position;
+    let d2 = los.length_squared();
+    let rp = expanded_radius(n.radius + radius, inflate, d2);
+    if threat == Some(n.entity) || d2 <= rp * rp {
+        return None;
+    }
+    let w = predicted_or_window(
+        &to_na(los),
+        &to_na(v_uav - n.velocity),
+        rp,
+        cfg.horizon,
+        rel_accel,
+    )?;
+    Some(longest_window(|k| w.holds(f64::from(k) * cfg.dt)))
+}
+
 fn obstacle_of(n: &Neighbor) -> ObstacleState {
     ObstacleState {
         position: to_na(n.position),
@@ -159,27 +224,17 @@ pub fn guide_one(
         &mut AllSensed::Slice(neighbors),
         g,
         cfg,
-        None,
-        0.0,
+        false,
     );
 }
 
 /// [`guide_one`] evaluating the threats among `neighbors` (all sensed
 /// bodies but those certified threat-free), with every sensed body in
-/// `all`; with `schedule`, each neighbour the cone test clears gets its
-/// certified steps there under the relative acceleration bound `rel_accel`
-/// (m/s²; unused without a schedule, where callers pass 0). `v_uav` is
-/// `flight.velocity()`, computed once by the caller (trigonometry is a large
-/// part of a cruising UAV's cost).
-///
-/// The bound is an argument of its own, always initialised, rather than part
-/// of the `Option`: the compiler computes the certificates' per-window
-/// products before the neighbour loop whether or not a schedule is given,
-/// and from the undefined payload of a `None` those products were subnormal
-/// numbers, each multiplication a microcode assist of a hundred cycles or
-/// more on Intel cores — `guide_one` took 1.2 µs instead of 0.4 per
-/// crossing-flow UAV (found with `perf annotate` on the bare-list avoidance
-/// benchmark; setting flush-to-zero removed the whole difference).
+/// `all`. `prefiltered`: the caller kept in `neighbors` only the bodies
+/// [`certificate`] leaves to a full evaluation (the schedule); else each
+/// goes through the cone test first. `v_uav` is `flight.velocity()`,
+/// computed once by the caller (trigonometry is a large part of a cruising
+/// UAV's cost).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn guide_core(
     me: Entity,
@@ -191,8 +246,7 @@ pub(super) fn guide_core(
     all: &mut AllSensed<'_>,
     g: &mut Guidance,
     cfg: &SimConfig,
-    mut schedule: Option<&mut Vec<u32>>,
-    rel_accel: f64,
+    prefiltered: bool,
 ) {
     // the current manoeuvre already made its threat safe last step
     let current_handled = matches!(
@@ -233,29 +287,18 @@ pub(super) fn guide_core(
     let mut threats: Vec<Threat> = Vec::new();
     let mut current: Option<(usize, PlaneDecomposition, ConeCheck)> = None;
     for (i, n) in neighbors.iter().enumerate() {
-        let rp_true = n.radius + uav.radius;
-        let mut rp = rp_true * inflate;
-        // Inside the margin but outside R_p itself: avoid R_p (the cone of
-        // the inflated sphere does not exist here). Without this the
-        // guidance dropped its threat on entering the margin and flew
-        // straight into R_p (found by the late-sensing sweep).
         let los = n.position - motion.position;
         let d2 = los.length_squared();
-        if d2 <= rp * rp && d2 > rp_true * rp_true {
-            rp = rp_true;
-        }
+        let rp = expanded_radius(n.radius + uav.radius, inflate, d2);
         // Cheap exact filter first: only bodies that are predicted threats
-        // (or the current one) need the full decomposition.
-        if g.threat != Some(n.entity) && d2 > rp * rp {
-            let (los, rel) = (to_na(los), to_na(v_uav - n.velocity));
-            if let Some(skips) = schedule.as_mut() {
-                if let Some(w) = predicted_or_window(&los, &rel, rp, cfg.horizon, rel_accel) {
-                    skips[i] = longest_window(|k| w.holds(f64::from(k) * cfg.dt));
-                    continue;
-                }
-            } else if !collision_predicted(&los, &rel, rp, cfg.horizon) {
-                continue;
-            }
+        // (or the current one) need the full decomposition. (With the
+        // schedule the caller filtered them: `certificate`.)
+        if !prefiltered
+            && g.threat != Some(n.entity)
+            && d2 > rp * rp
+            && !collision_predicted(&to_na(los), &to_na(v_uav - n.velocity), rp, cfg.horizon)
+        {
+            continue;
         }
         let geom = match plane_decomposition(&state, &obstacle_of(n), rp) {
             Ok(geom) => geom,
@@ -613,7 +656,7 @@ fn turn_is_unsafe(
             && !collision_predicted(&los, &(now - w), rp, cfg.horizon)
     };
     if all.certifies((next - now).norm()) {
-        evaluated.iter().any(creates_threat)
+        all.any_due(evaluated, creates_threat)
     } else {
         all.any(creates_threat)
     }
