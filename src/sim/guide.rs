@@ -269,11 +269,13 @@ pub fn guide_uavs(
             return;
         }
         let mut sensed = AllSensed::Lazy {
-            neighbors: nb,
-            physics,
-            me,
-            position: motion.position,
-            range: cfg.sensing_range,
+            table: SensingTable {
+                neighbors: nb,
+                physics,
+                me,
+                position: motion.position,
+                range: cfg.sensing_range,
+            },
             buf: all,
             filled: false,
             own_dv: moved.then_some(physics.accel_bound * cfg.dt),
@@ -360,7 +362,7 @@ struct Scratch {
 
 mod decide;
 pub use decide::guide_one;
-use decide::{AllSensed, at_rest, certificate, guide_core, longest_window};
+use decide::{AllSensed, SensingTable, at_rest, certificate, guide_core, longest_window};
 
 #[cfg(test)]
 mod tests;

@@ -26,11 +26,7 @@ use crate::sim::{EndReason, Physics, SimConfig, SimEventKind};
 pub(super) enum AllSensed<'a> {
     Slice(&'a [Neighbor]),
     Lazy {
-        neighbors: &'a Neighbors,
-        physics: &'a Physics,
-        me: Entity,
-        position: DVec3,
-        range: f64,
+        table: SensingTable<'a>,
         buf: &'a mut Vec<Neighbor>,
         filled: bool,
         /// The largest change of the UAV's own velocity in one step that
@@ -41,6 +37,24 @@ pub(super) enum AllSensed<'a> {
         /// the evaluated ones do not include (see [`AllSensed::any_due`]).
         certified: &'a [u32],
     },
+}
+
+/// Where a UAV's sensed bodies are read from: its candidates in the
+/// sensing table, those within `range` of `position` but itself
+/// ([`Neighbors::sensed`]).
+pub(super) struct SensingTable<'a> {
+    pub(super) neighbors: &'a Neighbors,
+    pub(super) physics: &'a Physics,
+    pub(super) me: Entity,
+    pub(super) position: DVec3,
+    pub(super) range: f64,
+}
+
+impl<'a> SensingTable<'a> {
+    fn bodies(&self) -> impl Iterator<Item = &'a Neighbor> + 'a {
+        self.neighbors
+            .sensed(self.physics, self.me, self.position, self.range)
+    }
 }
 
 impl AllSensed<'_> {
@@ -63,8 +77,8 @@ impl AllSensed<'_> {
     /// the evaluation.
     fn any_due(&self, evaluated: &[Neighbor], mut test: impl FnMut(&Neighbor) -> bool) -> bool {
         evaluated.iter().any(&mut test)
-            || matches!(self, AllSensed::Lazy { physics, certified, .. }
-                if certified.iter().filter_map(|&leaf| physics.sensed(leaf)).any(test))
+            || matches!(self, AllSensed::Lazy { table, certified, .. }
+                if certified.iter().filter_map(|&leaf| table.physics.sensed(leaf)).any(test))
     }
 
     /// Is `test` true of some sensed body? Read in place when the bodies
@@ -74,14 +88,10 @@ impl AllSensed<'_> {
     fn any(&mut self, test: impl FnMut(&Neighbor) -> bool) -> bool {
         match self {
             AllSensed::Lazy {
-                neighbors,
-                physics,
-                me,
-                position,
-                range,
+                table,
                 filled: false,
                 ..
-            } => neighbors.sensed(physics, *me, *position, *range).any(test),
+            } => table.bodies().any(test),
             _ => self.get().iter().any(test),
         }
     }
@@ -90,18 +100,11 @@ impl AllSensed<'_> {
         match self {
             AllSensed::Slice(s) => s,
             AllSensed::Lazy {
-                neighbors,
-                physics,
-                me,
-                position,
-                range,
-                buf,
-                filled,
-                ..
+                table, buf, filled, ..
             } => {
                 if !*filled {
                     buf.clear();
-                    buf.extend(neighbors.sensed(physics, *me, *position, *range).copied());
+                    buf.extend(table.bodies().copied());
                     *filled = true;
                 }
                 buf
