@@ -204,7 +204,14 @@ pub fn guide_uavs(
         slots.clear();
         certified.clear();
         let range = cfg.sensing_range;
-        let inflate = 1.0 + cfg.margin;
+        let certifier = Certifier {
+            position: motion.position,
+            velocity: v_uav,
+            radius: uav.radius,
+            threat: g.threat,
+            rel_accel,
+            cfg,
+        };
         // steps since the due steps' base (the lists, and their base,
         // are renewed every `sense_every` steps; when that is long, or
         // the clock runs on without sensing, the base moves up here)
@@ -234,16 +241,7 @@ pub fn guide_uavs(
                 let d2 = (n.position - motion.position).length_squared();
                 if d2 <= range * range {
                     // certified here, or copied for a full evaluation
-                    match certificate(
-                        n,
-                        motion.position,
-                        v_uav,
-                        uav.radius,
-                        inflate,
-                        g.threat,
-                        cfg,
-                        rel_accel,
-                    ) {
+                    match certifier.certificate(n) {
                         Some(skip) => {
                             *due = due_after(skip);
                             certified.push(leaf);
@@ -362,7 +360,7 @@ struct Scratch {
 
 mod decide;
 pub use decide::guide_one;
-use decide::{AllSensed, SensingTable, at_rest, certificate, guide_core, longest_window};
+use decide::{AllSensed, Certifier, SensingTable, at_rest, guide_core, longest_window};
 
 #[cfg(test)]
 mod tests;

@@ -160,40 +160,49 @@ fn expanded_radius(rp_true: f64, inflate: f64, d2: f64) -> f64 {
     }
 }
 
-/// The schedule's cheap exact filter, before a sensed body is copied for
-/// [`guide_core`]: the steps its certificate lasts (the longest of
-/// [`WINDOWS`] whose [`ThreatFreeWindow`] holds, or 0) when no collision
-/// is predicted with it; `None` for a body `guide_core` must evaluate in
-/// full — a predicted threat, the current `threat`, or a body inside R_p
-/// ([`expanded_radius`] with `inflate`). `v_uav` is the UAV's velocity,
-/// `rel_accel` the bound on the relative acceleration (m/s²).
-///
-/// [`ThreatFreeWindow`]: crate::guidance::cone::ThreatFreeWindow
-#[allow(clippy::too_many_arguments)]
-pub(super) fn certificate(
-    n: &Neighbor,
-    position: DVec3,
-    v_uav: DVec3,
-    radius: f64,
-    inflate: f64,
-    threat: Option<Entity>,
-    cfg: &SimConfig,
-    rel_accel: f64,
-) -> Option<u32> {
-    let los = n.position - position;
-    let d2 = los.length_squared();
-    let rp = expanded_radius(n.radius + radius, inflate, d2);
-    if threat == Some(n.entity) || d2 <= rp * rp {
-        return None;
+/// One UAV's side of the schedule's cheap exact filter, built once per
+/// step for the walk over its due bodies ([`Certifier::certificate`]).
+pub(super) struct Certifier<'a> {
+    /// The UAV's position, m.
+    pub(super) position: DVec3,
+    /// Its velocity, m/s.
+    pub(super) velocity: DVec3,
+    /// Its radius, m.
+    pub(super) radius: f64,
+    /// The body it is avoiding, which is always evaluated in full.
+    pub(super) threat: Option<Entity>,
+    /// The bound on the relative acceleration the certificates assume,
+    /// m/s².
+    pub(super) rel_accel: f64,
+    pub(super) cfg: &'a SimConfig,
+}
+
+impl Certifier<'_> {
+    /// Before a sensed body is copied for [`guide_core`]: the steps its
+    /// certificate lasts (the longest of [`WINDOWS`] whose
+    /// [`ThreatFreeWindow`] holds, or 0) when no collision is predicted
+    /// with it; `None` for a body `guide_core` must evaluate in full — a
+    /// predicted threat, the current threat, or a body inside R_p
+    /// ([`expanded_radius`], as `guide_core` takes it).
+    ///
+    /// [`ThreatFreeWindow`]: crate::guidance::cone::ThreatFreeWindow
+    pub(super) fn certificate(&self, n: &Neighbor) -> Option<u32> {
+        let cfg = self.cfg;
+        let los = n.position - self.position;
+        let d2 = los.length_squared();
+        let rp = expanded_radius(n.radius + self.radius, 1.0 + cfg.margin, d2);
+        if self.threat == Some(n.entity) || d2 <= rp * rp {
+            return None;
+        }
+        let w = predicted_or_window(
+            &to_na(los),
+            &to_na(self.velocity - n.velocity),
+            rp,
+            cfg.horizon,
+            self.rel_accel,
+        )?;
+        Some(longest_window(|k| w.holds(f64::from(k) * cfg.dt)))
     }
-    let w = predicted_or_window(
-        &to_na(los),
-        &to_na(v_uav - n.velocity),
-        rp,
-        cfg.horizon,
-        rel_accel,
-    )?;
-    Some(longest_window(|k| w.holds(f64::from(k) * cfg.dt)))
 }
 
 fn obstacle_of(n: &Neighbor) -> ObstacleState {
@@ -234,7 +243,7 @@ pub fn guide_one(
 /// [`guide_one`] evaluating the threats among `neighbors` (all sensed
 /// bodies but those certified threat-free), with every sensed body in
 /// `all`. `prefiltered`: the caller kept in `neighbors` only the bodies
-/// [`certificate`] leaves to a full evaluation (the schedule); else each
+/// [`Certifier::certificate`] leaves to a full evaluation (the schedule); else each
 /// goes through the cone test first. `v_uav` is `flight.velocity()`,
 /// computed once by the caller (trigonometry is a large part of a cruising
 /// UAV's cost).
@@ -295,7 +304,7 @@ pub(super) fn guide_core(
         let rp = expanded_radius(n.radius + uav.radius, inflate, d2);
         // Cheap exact filter first: only bodies that are predicted threats
         // (or the current one) need the full decomposition. (With the
-        // schedule the caller filtered them: `certificate`.)
+        // schedule the caller filtered them: `Certifier`.)
         if !prefiltered
             && g.threat != Some(n.entity)
             && d2 > rp * rp
