@@ -28,11 +28,17 @@
 //! the bands are exact to the roots' rounding (tested against dense
 //! sampling).
 //!
-//! Two bounds on |w| over a circle skip work without changing a verdict:
-//! a body farther than `|w|max · T` beyond R_p cannot be reached within
-//! the horizon by any velocity on it (no edges), and where every
-//! `|w| ≥ √c / T` the horizon cannot bind (no horizon edges; the
-//! argument is where the shortcut is taken).
+//! Shortcuts skip work without changing a verdict. A body is clear of a
+//! whole circle or speed range, with no edges and no test, when no
+//! velocity on it is slow enough to conflict
+//! (`slowest_conflict_speed`: both circles lie on the sphere |v| = s,
+//! the speed range below its top), when it is farther than `|w|max · T`
+//! beyond R_p (out of reach within the horizon), or when the cone test's
+//! polynomial is negative all round the circle (its constant term
+//! outweighs its harmonics' amplitudes, `poly::trig_swing`). Where every
+//! `|w| ≥ √c / T` the horizon cannot bind (no horizon edges; the argument
+//! is where the shortcut is taken), and a polynomial of one sign all
+//! round has no roots to isolate.
 
 use nalgebra::Vector3;
 
@@ -41,7 +47,7 @@ use super::{Body, Cylinder, Own, PlanConfig, conflict_time};
 mod cylinder_edges;
 mod poly;
 
-use poly::{Trig, combine, product, quadratic_roots, trig_roots};
+use poly::{Trig, combine, product, quadratic_roots, trig_roots, trig_swing};
 
 /// The conflict test the bands partition by, per body: the sphere of
 /// `inflate` × the summed radii (the guidance's test), or, for another
@@ -197,6 +203,10 @@ pub(super) fn speed_bands_in<B: Body>(
             continue;
         }
         let (l, u, c, h) = terms(own, body, vol);
+        if slowest_conflict_speed(&l, &u, c, h) > max_speed {
+            edges.end_clear_body();
+            continue;
+        }
         // w = σ d − u: b and |w|² as polynomials in σ (low to high)
         let b = [-l.dot(&u), l.dot(&d)];
         let w2 = [u.norm_squared(), -2.0 * d.dot(&u), 1.0];
@@ -234,6 +244,32 @@ fn terms(own: &Own, body: &impl Body, vol: &Volumes) -> (Vector3<f64>, Vector3<f
     (l, body.velocity(), l.norm_squared() - r * r, vol.horizon)
 }
 
+/// The least speed |v| of any velocity that can be in conflict with a
+/// body at LOS `l` moving at `u`, `c = ρ² − R_p²`, within `horizon`
+/// (`f64::NEG_INFINITY` when already inside R_p): contact at a time t ∈ (0, T] puts
+/// v − u in the ball of centre l/t and radius R_p/t, so every velocity
+/// in conflict lies in the union of the balls B(u + l k, R_p k), k ≥ 1/T
+/// — a cone from u along l, truncated by its ball at k = 1/T — and no
+/// slower velocity can be. `f(k) = |u + l k| − R_p k` is convex in k; its
+/// stationary point solves `A c k² + 2 B c k + B² − R_p² C = 0` (A = |l|²,
+/// B = u·l, C = |u|², c = A − R_p² > 0), of which the root with
+/// `A k + B ≥ 0` is `k* = (R_p √((AC − B²)/c) − B) / A`; the minimum
+/// over k ≥ 1/T is at `max(k*, 1/T)`. A UAV flying at speed s has no
+/// conflict with the body on a heading or flight-path circle when this
+/// exceeds s (both circles lie on the sphere |v| = s), nor at any speed
+/// of its speed band's range below it.
+fn slowest_conflict_speed(l: &Vector3<f64>, u: &Vector3<f64>, c: f64, horizon: f64) -> f64 {
+    if c <= 0.0 {
+        return f64::NEG_INFINITY;
+    }
+    let a = l.norm_squared();
+    let r = (a - c).sqrt();
+    let b = u.dot(l);
+    let cross2 = (a * u.norm_squared() - b * b).max(0.0);
+    let k = ((r * (cross2 / c).sqrt() - b) / a).max(1.0 / horizon);
+    (u + l * k).norm() - r * k
+}
+
 fn circle_bands<B: Body>(
     own: &Own,
     bodies: &[B],
@@ -248,11 +284,13 @@ fn circle_bands<B: Body>(
     // are orthogonal and of one length, the circle's radius)
     let radius = circle.e1.norm();
     let (n1, n2) = (circle.e1 / radius, circle.e2 / radius);
+    // every velocity on the circle has this speed (c0 ⊥ e1, e2)
+    let speed = (circle.c0.norm_squared() + radius * radius).sqrt();
     let mut edges = Edges::with_capacity(bodies.len());
     for body in bodies {
-        // t = tan(α/2) misses α = π
-        edges.push(std::f64::consts::PI);
         if let Some(cyl) = vol.cylinder_for(body) {
+            // t = tan(α/2) misses α = π
+            edges.push(std::f64::consts::PI);
             let p = body.position() - own.state.position;
             let a = circle.c0 - body.velocity();
             // w(α) = a + e1 cos α + e2 sin α, per component
@@ -268,6 +306,10 @@ fn circle_bands<B: Body>(
             continue;
         }
         let (l, u, c, h) = terms(own, body, vol);
+        if slowest_conflict_speed(&l, &u, c, h) > speed {
+            edges.end_clear_body();
+            continue;
+        }
         let a = circle.c0 - u;
         // |w| on the circle lies between these (a = in-plane + normal)
         let in_plane = (a.dot(&n1).powi(2) + a.dot(&n2).powi(2)).sqrt();
@@ -276,7 +318,7 @@ fn circle_bands<B: Body>(
         let w_max = ((radius + in_plane).powi(2) + normal2).sqrt();
         // out of reach: contact needs ρ − R_p ≤ |w| T for some velocity
         if c > 0.0 && l.norm() - (l.norm_squared() - c).sqrt() > w_max * h {
-            edges.end_body();
+            edges.end_clear_body();
             continue;
         }
         // b(α) and |w(α)|² as trigonometric polynomials
@@ -297,8 +339,16 @@ fn circle_bands<B: Body>(
         }
         let b: Trig = [lin_b[0], lin_b[1], lin_b[2], 0.0, 0.0];
         let b2 = product(lin_b, lin_b);
-        // inside the cone, and inside R_p at the horizon (module docs)
-        edges.extend(trig_roots(&combine(&[(1.0, b2), (-c, w2)])).as_slice());
+        // inside the cone, and inside R_p at the horizon (module docs);
+        // nowhere inside the cone (a conflict needs it): clear
+        let cone = combine(&[(1.0, b2), (-c, w2)]);
+        if cone[0] + trig_swing(&cone) < 0.0 {
+            edges.end_clear_body();
+            continue;
+        }
+        // t = tan(α/2) misses α = π
+        edges.push(std::f64::consts::PI);
+        edges.extend(trig_roots(&cone).as_slice());
         // the horizon cannot bind where every |w| ≥ √c / T: a velocity in
         // the cone has b ≥ √(c |w|²), so its contact time c / (b + √(b² −
         // c|w|²)) ≤ c / b ≤ √c / |w| ≤ T
@@ -325,6 +375,8 @@ fn circle_bands<B: Body>(
 struct Edges {
     all: Vec<f64>,
     ends: Vec<usize>,
+    /// body `i` is in conflict nowhere on the range (no edges, no test)
+    clear: Vec<bool>,
 }
 
 impl Edges {
@@ -332,6 +384,7 @@ impl Edges {
         Edges {
             all: Vec::with_capacity(bodies * 13),
             ends: Vec::with_capacity(bodies),
+            clear: Vec::with_capacity(bodies),
         }
     }
     fn push(&mut self, x: f64) {
@@ -342,6 +395,11 @@ impl Edges {
     }
     fn end_body(&mut self) {
         self.ends.push(self.all.len());
+        self.clear.push(false);
+    }
+    fn end_clear_body(&mut self) {
+        self.ends.push(self.all.len());
+        self.clear.push(true);
     }
     fn of(&self, i: usize) -> &[f64] {
         let start = if i == 0 { 0 } else { self.ends[i - 1] };
@@ -363,6 +421,9 @@ fn merge<B: Body>(
     let mut conflicts: Vec<(f64, f64)> = Vec::new();
     let mut cuts: Vec<f64> = Vec::new();
     for (i, body) in bodies.iter().enumerate() {
+        if edges.clear[i] {
+            continue;
+        }
         let e = edges.of(i);
         cuts.clear();
         cuts.push(lo);
@@ -502,6 +563,80 @@ mod tests {
         assert!(
             s[0].free && !s[1].free && (s[0].hi - 15.0).abs() < 1e-9,
             "{s:?}"
+        );
+    }
+
+    /// No velocity slower than `slowest_conflict_speed` is in conflict,
+    /// and the bound is attained: 2 000 random bodies (some receding,
+    /// some closing, horizons 2–60 s), 400 velocities each drawn from the
+    /// cone's balls and around the body's velocity, and a velocity just
+    /// inside the minimising ball in conflict at the bound's speed.
+    #[test]
+    fn no_velocity_slower_than_the_bound_is_in_conflict() {
+        let mut rng = Rng(0x6a09_e667_f3bc_c909);
+        let unit = |rng: &mut Rng| loop {
+            let v = Vector3::new(
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+                rng.range(-1.0, 1.0),
+            );
+            if v.norm_squared() > 1e-6 && v.norm_squared() <= 1.0 {
+                break v.normalize();
+            }
+        };
+        let (mut in_conflict, mut attained) = (0, 0);
+        for case in 0..2000 {
+            let o = own(50.0, 0.0, 0.0);
+            let horizon = rng.range(2.0, 60.0);
+            let l = unit(&mut rng) * rng.range(30.0, 3000.0);
+            let u = unit(&mut rng) * rng.range(0.0, 120.0);
+            let b = body(1, l.into(), u.into(), rng.range(5.0, 25.0));
+            let r = b.radius + o.radius;
+            let c = l.norm_squared() - r * r;
+            let slowest = slowest_conflict_speed(&l, &u, c, horizon);
+            assert!(
+                slowest.is_finite() && slowest >= 0.0,
+                "case {case}: {slowest}"
+            );
+            for i in 0..400 {
+                let v = if i % 2 == 0 {
+                    let k = 1.0 / horizon + rng.range(0.0, 0.5);
+                    u + l * k + unit(&mut rng) * (r * k * rng.next())
+                } else {
+                    u + unit(&mut rng) * rng.range(0.0, 250.0)
+                };
+                if conflict_time(&o, &v, &b, 1.0, horizon).is_some() {
+                    in_conflict += 1;
+                    assert!(
+                        v.norm() >= slowest * (1.0 - 1e-12) - 1e-9,
+                        "case {case}: |v| {} below {slowest}",
+                        v.norm()
+                    );
+                }
+            }
+            // the minimising ball's nearest point to the origin, moved a
+            // hair toward the ball's centre
+            let k = ((r
+                * ((l.norm_squared() * u.norm_squared() - u.dot(&l).powi(2)).max(0.0) / c).sqrt()
+                - u.dot(&l))
+                / l.norm_squared())
+            .max(1.0 / horizon);
+            let m = u + l * k;
+            if m.norm() > r * k {
+                let v = m * (1.0 - (r * k * (1.0 - 1e-6)) / m.norm());
+                if conflict_time(&o, &v, &b, 1.0, horizon).is_some() {
+                    attained += 1;
+                    assert!(
+                        (v.norm() - slowest).abs() <= 1e-5 * (1.0 + slowest),
+                        "case {case}: {} against {slowest}",
+                        v.norm()
+                    );
+                }
+            }
+        }
+        assert!(
+            in_conflict > 50_000 && attained > 1_500,
+            "{in_conflict} in conflict, {attained} attained"
         );
     }
 

@@ -29,6 +29,12 @@ pub(super) fn combine(terms: &[(f64, Trig)]) -> Trig {
     out
 }
 
+/// An upper bound on `|t(α) − t[0]|` over every α: each harmonic's
+/// amplitude. Where `|t[0]|` exceeds it, `t` keeps `t[0]`'s sign.
+pub(super) fn trig_swing(t: &Trig) -> f64 {
+    (t[1] * t[1] + t[2] * t[2]).sqrt() + (t[3] * t[3] + t[4] * t[4]).sqrt()
+}
+
 fn trig_at(t: &Trig, a: f64) -> f64 {
     let (s, c) = a.sin_cos();
     t[0] + t[1] * c + t[2] * s + t[3] * (2.0 * c * c - 1.0) + t[4] * 2.0 * s * c
@@ -71,6 +77,10 @@ pub(super) fn quadratic_roots(q: &[f64; 3]) -> Roots {
 /// ([`poly_roots`]) give α = 2 atan t, polished by Newton's method on the
 /// trigonometric polynomial itself near ±π.
 pub(super) fn trig_roots(p: &Trig) -> Roots {
+    // of one sign everywhere (with room for the bound's rounding): none
+    if p[0].abs() > trig_swing(p) * (1.0 + 1e-9) {
+        return Roots::default();
+    }
     let [k0, k1, k2, k3, k4] = *p;
     // coefficients of t⁰ … t⁴
     let q = [
