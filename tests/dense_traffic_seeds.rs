@@ -209,7 +209,11 @@ fn sphere_3000(extra: &[(&str, String)]) -> String {
 /// the sphere seed pairs above stay collision-free, and so does the
 /// 3 000-UAV sphere, which collides without them (next test). The speed
 /// limits (0.5–1.5 × 50 m/s) hold by construction, the overload is
-/// asserted.
+/// asserted. The 3 000-UAV sphere is clean on these seeds only: its
+/// seed pairs (3, 4), (5, 6), (7, 8) have 2 collisions each
+/// (BENCHMARKS.md, "The 3 000-UAV sphere on other seeds"), so a change
+/// of any decision there can make this run collide without being worse
+/// on average.
 #[test]
 fn speed_changes_keep_the_spheres_collision_free() {
     let mut failures = Vec::new();
