@@ -225,11 +225,33 @@ fn poly_roots(q: &[f64; 5]) -> Roots {
     m += 1;
     let at = |x: f64| (((q[4] * x + q[3]) * x + q[2]) * x + q[1]) * x + q[0];
     let slope = |x: f64| ((d[3] * x + d[2]) * x + d[1]) * x + d[0];
-    for w in cuts[..m].windows(2) {
+    // the value at each cut, zero where it is within the rounding of
+    // coefficients of `scale` (ε · scale · Σ|x|ⁱ, with room): a critical
+    // point there is a double root, which Newton's steps would reach only
+    // linearly, and only to √ε anyway
+    let mut f_at = [0.0; 6];
+    for (f, &x) in f_at.iter_mut().zip(&cuts[..m]) {
+        let v = at(x);
+        let ax = x.abs();
+        let size = scale * ((((ax + 1.0) * ax + 1.0) * ax + 1.0) * ax + 1.0);
+        *f = if v.abs() <= 16.0 * f64::EPSILON * size {
+            0.0
+        } else {
+            v
+        };
+    }
+    for (i, w) in cuts[..m].windows(2).enumerate() {
         let (mut lo, mut hi) = (w[0], w[1]);
-        let (flo, fhi) = (at(lo), at(hi));
+        let (flo, fhi) = (f_at[i], f_at[i + 1]);
         if flo == 0.0 {
             roots.push(lo);
+            continue;
+        }
+        if fhi == 0.0 {
+            // the next piece's, or the last cut's
+            if i + 2 == m {
+                roots.push(hi);
+            }
             continue;
         }
         if flo.signum() == fhi.signum() {
@@ -278,6 +300,41 @@ fn poly_roots(q: &[f64; 5]) -> Roots {
 mod tests {
     use super::*;
     use crate::plan::body::TestRng as Rng;
+
+    /// A double root at a critical point is one root at that point, also
+    /// when rounding leaves a residue of ε there (the case of a UAV whose
+    /// velocity is on its threat's tangent, in a level scene: even
+    /// polynomials along the flight-path circle touching zero at α = 0),
+    /// and simple roots beside it keep full precision: 2 000 quartics
+    /// k (x − a)² (x − b)(x − c), residues up to 4 ε at a.
+    #[test]
+    fn a_double_root_is_found_once_at_its_critical_point() {
+        let mut rng = Rng(0x3243_f6a8_885a_308d);
+        for case in 0..2000 {
+            let k = rng.range(0.2, 5.0) * if case % 2 == 0 { 1.0 } else { -1.0 };
+            let a = if case % 3 == 0 { 0.0 } else { rng.range(-2.0, 2.0) };
+            let b = a + rng.range(0.5, 3.0);
+            let c = a - rng.range(0.5, 3.0);
+            // k (x² − 2ax + a²)(x² − (b + c)x + bc), low to high
+            let (p, r) = ([a * a, -2.0 * a, 1.0], [b * c, -(b + c), 1.0]);
+            let mut q = [0.0; 5];
+            for i in 0..3 {
+                for j in 0..3 {
+                    q[i + j] += k * p[i] * r[j];
+                }
+            }
+            let scale = q.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            q[0] += rng.range(-4.0, 4.0) * f64::EPSILON * scale;
+            let mut got = poly_roots(&q).as_slice().to_vec();
+            got.sort_by(f64::total_cmp);
+            assert_eq!(got.len(), 3, "case {case}: {q:?} gave {got:?}");
+            let near = |x: f64, tol: f64| got.iter().any(|g| (g - x).abs() <= tol);
+            assert!(
+                near(a, 1e-6) && near(b, 1e-9) && near(c, 1e-9),
+                "case {case}: {got:?} against {a}, {b}, {c}"
+            );
+        }
+    }
 
     /// The closed-form cubic finds the roots the isolation finds: 20 000
     /// random cubics with known roots (three real, or one real and a
