@@ -312,7 +312,11 @@ mod tests {
         let mut rng = Rng(0x3243_f6a8_885a_308d);
         for case in 0..2000 {
             let k = rng.range(0.2, 5.0) * if case % 2 == 0 { 1.0 } else { -1.0 };
-            let a = if case % 3 == 0 { 0.0 } else { rng.range(-2.0, 2.0) };
+            let a = if case % 3 == 0 {
+                0.0
+            } else {
+                rng.range(-2.0, 2.0)
+            };
             let b = a + rng.range(0.5, 3.0);
             let c = a - rng.range(0.5, 3.0);
             // k (x² − 2ax + a²)(x² − (b + c)x + bc), low to high
