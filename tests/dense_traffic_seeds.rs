@@ -212,8 +212,8 @@ fn sphere_3000(extra: &[(&str, String)]) -> String {
 /// asserted. The 3 000-UAV sphere is clean on these seeds only: its
 /// seed pairs (3, 4), (5, 6), (7, 8) have 2 collisions each
 /// (BENCHMARKS.md, "The 3 000-UAV sphere on other seeds"), so a change
-/// of any decision there can make this run collide without being worse
-/// on average.
+/// of any decision there can make this run collide, as the |w|² rewrite
+/// reverted in be3c7c2 did.
 #[test]
 fn speed_changes_keep_the_spheres_collision_free() {
     let mut failures = Vec::new();
