@@ -35,7 +35,11 @@
 //! the speed range below its top), when it is farther than `|w|max · T`
 //! beyond R_p (out of reach within the horizon), or when the cone test's
 //! polynomial is negative all round the circle (its constant term
-//! outweighs its harmonics' amplitudes, `poly::trig_swing`). Where every
+//! outweighs its harmonics' amplitudes, `poly::trig_swing`), or when a
+//! plane separates the circle or speed segment from every relative
+//! velocity that reaches R_p within the horizon (`separate`: the cone's
+//! apex is on the circle for a neighbour flying the UAV's velocity, so
+//! the cone test has roots there though nothing is reached). Where every
 //! `|w| ≥ √c / T` the horizon cannot bind (no horizon edges; the argument
 //! is where the shortcut is taken), and a polynomial of one sign all
 //! round has no roots to isolate.
@@ -46,8 +50,10 @@ use super::{Body, Cylinder, Own, PlanConfig, conflict_time};
 
 mod cylinder_edges;
 mod poly;
+mod separate;
 
 use poly::{Trig, combine, product, quadratic_roots, trig_roots, trig_swing};
+use separate::{Frame, Reach};
 
 /// The conflict test the bands partition by, per body: the sphere of
 /// `inflate` × the summed radii (the guidance's test), or, for another
@@ -203,7 +209,9 @@ pub(super) fn speed_bands_in<B: Body>(
             continue;
         }
         let (l, u, c, h) = terms(own, body, vol);
-        if slowest_conflict_speed(&l, &u, c, h) > max_speed {
+        if slowest_conflict_speed(&l, &u, c, h) > max_speed
+            || Reach::new(&l, c, h).is_some_and(|r| r.misses_segment(&u, &d, min_speed, max_speed))
+        {
             edges.end_clear_body();
             continue;
         }
@@ -282,8 +290,8 @@ fn circle_bands<B: Body>(
     // the circle's plane: centre offset from the body's velocity split
     // into in-plane and normal parts, for the bounds on |w| below (e1, e2
     // are orthogonal and of one length, the circle's radius)
-    let radius = circle.e1.norm();
-    let (n1, n2) = (circle.e1 / radius, circle.e2 / radius);
+    let frame = Frame::of(&circle.e1, &circle.e2);
+    let (radius, n1, n2) = (frame.radius, frame.n1, frame.n2);
     // every velocity on the circle has this speed (c0 ⊥ e1, e2)
     let speed = (circle.c0.norm_squared() + radius * radius).sqrt();
     let mut edges = Edges::with_capacity(bodies.len());
@@ -318,6 +326,12 @@ fn circle_bands<B: Body>(
         let w_max = ((radius + in_plane).powi(2) + normal2).sqrt();
         // out of reach: contact needs ρ − R_p ≤ |w| T for some velocity
         if c > 0.0 && l.norm() - (l.norm_squared() - c).sqrt() > w_max * h {
+            edges.end_clear_body();
+            continue;
+        }
+        // a plane between the circle and every velocity reaching R_p in
+        // time (the cone's apex may be on the circle: `separate`)
+        if Reach::new(&l, c, h).is_some_and(|r| r.misses_circle(&a, &frame)) {
             edges.end_clear_body();
             continue;
         }
@@ -710,6 +724,63 @@ mod tests {
                 "{cyl:?}: {checked} checked, {blocked} blocked"
             );
         }
+    }
+
+    /// Clearing bodies by separation (`separate`) changes no band: 400
+    /// random UAVs in flows (neighbours flying the UAV's velocity or
+    /// near it, a crossing flow, slow obstacles, within 600 m and a few
+    /// metres of its altitude, some bodies within a metre of R_p), horizons
+    /// 6 and 20 s, bands with and without it equal, most with some
+    /// conflict; and it clears over a third of the heading circles.
+    #[test]
+    fn separation_changes_no_band() {
+        let mut rng = Rng(0xb7e1_5162_8aed_2a6b);
+        let (mut bodies_seen, mut cleared, mut blocked) = (0usize, 0usize, 0usize);
+        for case in 0..400 {
+            let horizon = if case % 2 == 0 { 6.0 } else { 20.0 };
+            let cfg = PlanConfig { horizon, ..CFG };
+            let o = own(
+                rng.range(60.0, 100.0),
+                rng.range(-PI, PI),
+                rng.range(-0.05, 0.05),
+            );
+            let v = o.state.velocity();
+            let across = Vector3::new(-v.y, v.x, 0.0);
+            let bodies: Vec<PlainBody> = (0..40)
+                .map(|i| {
+                    let d = rng.range(20.0, 600.0);
+                    let az = rng.range(-PI, PI);
+                    let p = [d * az.cos(), d * az.sin(), rng.range(-5.0, 5.0)];
+                    let u = match i % 4 {
+                        0 => v,
+                        1 => v + Vector3::new(rng.range(-2.0, 2.0), rng.range(-2.0, 2.0), 0.0),
+                        2 => across,
+                        _ => Vector3::new(rng.range(-20.0, 20.0), rng.range(-20.0, 20.0), 0.0),
+                    };
+                    body(i + 1, p, u.into(), rng.range(2.0, 10.0))
+                })
+                .collect();
+            let on = bands(&o, &bodies, &cfg, 20.0, 120.0);
+            separate::OFF.set(true);
+            let off = bands(&o, &bodies, &cfg, 20.0, 120.0);
+            separate::OFF.set(false);
+            assert_eq!(on, off, "case {case}");
+            blocked += usize::from(on.heading.iter().any(|b| !b.free));
+            for b in &bodies {
+                let (l, u, c, h) = terms(&o, b, &Volumes::spheres(&cfg));
+                let a = -u + Vector3::new(0.0, 0.0, v.z);
+                let r = v.xy().norm();
+                let f = separate::Frame::of(&Vector3::x(), &Vector3::y());
+                let f = separate::Frame { radius: r, ..f };
+                bodies_seen += 1;
+                cleared +=
+                    usize::from(Reach::new(&l, c, h).is_some_and(|x| x.misses_circle(&a, &f)));
+            }
+        }
+        assert!(
+            cleared * 3 > bodies_seen && blocked > 200,
+            "{cleared} of {bodies_seen} heading circles cleared, {blocked} cases blocked"
+        );
     }
 
     /// `cases` random states against 1–20 moving bodies within
