@@ -44,6 +44,8 @@
 //! is where the shortcut is taken), and a polynomial of one sign all
 //! round has no roots to isolate.
 
+use std::f64::consts::PI;
+
 use nalgebra::Vector3;
 
 use super::{Body, Cylinder, Own, PlanConfig, conflict_time};
@@ -128,10 +130,14 @@ pub fn bands<B: Body>(
     min_speed: f64,
     max_speed: f64,
 ) -> Bands {
+    // what the three kinds read of each body, once
+    let vol = Volumes::spheres(cfg);
+    let seen = seen_all(own, bodies, &vol);
+    let h = std::f64::consts::FRAC_PI_2;
     Bands {
-        heading: heading_bands(own, bodies, cfg),
-        flight_path: flight_path_bands(own, bodies, cfg),
-        speed: speed_bands(own, bodies, cfg, min_speed, max_speed),
+        heading: circle_bands(own, bodies, &seen, &vol, &heading_circle(own), -PI, PI),
+        flight_path: circle_bands(own, bodies, &seen, &vol, &flight_path_circle(own), -h, h),
+        speed: speed_bands_seen(own, bodies, &seen, &vol, min_speed, max_speed),
     }
 }
 
@@ -159,32 +165,37 @@ pub fn speed_bands<B: Body>(
 
 /// [`heading_bands`] under `vol`'s volumes.
 pub(super) fn heading_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
-    let (s, phi) = (own.state.speed, own.state.flight_path);
-    let circle = Circle {
-        c0: Vector3::new(0.0, 0.0, s * phi.sin()),
-        e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
-        e2: Vector3::new(0.0, s * phi.cos(), 0.0),
-    };
-    circle_bands(
-        own,
-        bodies,
-        vol,
-        &circle,
-        -std::f64::consts::PI,
-        std::f64::consts::PI,
-    )
+    let seen = seen_all(own, bodies, vol);
+    circle_bands(own, bodies, &seen, vol, &heading_circle(own), -PI, PI)
 }
 
 /// [`flight_path_bands`] under `vol`'s volumes.
 pub(super) fn flight_path_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
+    let seen = seen_all(own, bodies, vol);
+    let h = std::f64::consts::FRAC_PI_2;
+    circle_bands(own, bodies, &seen, vol, &flight_path_circle(own), -h, h)
+}
+
+/// The heading circle: the velocities at the current flight-path angle
+/// and speed.
+fn heading_circle(own: &Own) -> Circle {
+    let (s, phi) = (own.state.speed, own.state.flight_path);
+    Circle {
+        c0: Vector3::new(0.0, 0.0, s * phi.sin()),
+        e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
+        e2: Vector3::new(0.0, s * phi.cos(), 0.0),
+    }
+}
+
+/// The flight-path circle: the velocities at the current heading and
+/// speed.
+fn flight_path_circle(own: &Own) -> Circle {
     let (s, psi) = (own.state.speed, own.state.heading);
-    let circle = Circle {
+    Circle {
         c0: Vector3::zeros(),
         e1: Vector3::new(s * psi.cos(), s * psi.sin(), 0.0),
         e2: Vector3::new(0.0, 0.0, s),
-    };
-    let h = std::f64::consts::FRAC_PI_2;
-    circle_bands(own, bodies, vol, &circle, -h, h)
+    }
 }
 
 /// [`speed_bands`] under `vol`'s volumes.
@@ -195,11 +206,26 @@ pub(super) fn speed_bands_in<B: Body>(
     min_speed: f64,
     max_speed: f64,
 ) -> Vec<Band> {
+    let seen = seen_all(own, bodies, vol);
+    speed_bands_seen(own, bodies, &seen, vol, min_speed, max_speed)
+}
+
+fn speed_bands_seen<B: Body>(
+    own: &Own,
+    bodies: &[B],
+    seen: &[Option<Seen>],
+    vol: &Volumes,
+    min_speed: f64,
+    max_speed: f64,
+) -> Vec<Band> {
     let d = own.state.velocity().normalize();
     let velocity = |s: f64| d * s;
     let mut edges = Edges::with_capacity(bodies.len());
-    for body in bodies {
-        if let Some(cyl) = vol.cylinder_for(body) {
+    for (body, seen) in bodies.iter().zip(seen) {
+        let Some(seen) = seen else {
+            let cyl = vol
+                .cylinder_for(body)
+                .expect("a body without `Seen` has a cylinder");
             let p = body.position() - own.state.position;
             let u = body.velocity();
             // w = σ d − u, each component linear in σ
@@ -207,10 +233,13 @@ pub(super) fn speed_bands_in<B: Body>(
             cylinder_edges::edges::<cylinder_edges::OnLine>(&p, &w, &cyl, vol.horizon, &mut edges);
             edges.end_body();
             continue;
-        }
-        let (l, u, c, h) = terms(own, body, vol);
-        if slowest_conflict_speed(&l, &u, c, h) > max_speed
-            || Reach::new(&l, c, h).is_some_and(|r| r.misses_segment(&u, &d, min_speed, max_speed))
+        };
+        let (l, u, c, h) = (seen.l, seen.u, seen.c, vol.horizon);
+        if seen.slowest > max_speed
+            || seen
+                .reach
+                .as_ref()
+                .is_some_and(|r| r.misses_segment(&u, &d, min_speed, max_speed))
         {
             edges.end_clear_body();
             continue;
@@ -245,11 +274,40 @@ struct Circle {
     e2: Vector3<f64>,
 }
 
-/// The body's LOS, velocity, `c = ρ² − R_p²` and the horizon.
-fn terms(own: &Own, body: &impl Body, vol: &Volumes) -> (Vector3<f64>, Vector3<f64>, f64, f64) {
-    let l = body.position() - own.state.position;
-    let r = (body.radius() + own.radius) * vol.inflate;
-    (l, body.velocity(), l.norm_squared() - r * r, vol.horizon)
+/// What every band kind reads of a body judged by its sphere, found once
+/// for all three: LOS, velocity, `c = ρ² − R_p²`, the least speed of a
+/// velocity in conflict ([`slowest_conflict_speed`]) and the velocities
+/// reaching R_p within the horizon (`None` inside R_p).
+struct Seen {
+    l: Vector3<f64>,
+    u: Vector3<f64>,
+    c: f64,
+    slowest: f64,
+    reach: Option<Reach>,
+}
+
+impl Seen {
+    fn of(own: &Own, body: &impl Body, vol: &Volumes) -> Self {
+        let l = body.position() - own.state.position;
+        let u = body.velocity();
+        let r = (body.radius() + own.radius) * vol.inflate;
+        let c = l.norm_squared() - r * r;
+        Seen {
+            l,
+            u,
+            c,
+            slowest: slowest_conflict_speed(&l, &u, c, vol.horizon),
+            reach: Reach::new(&l, c, vol.horizon),
+        }
+    }
+}
+
+/// Each body's [`Seen`]; `None` for one judged by a well-clear cylinder.
+fn seen_all<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Option<Seen>> {
+    bodies
+        .iter()
+        .map(|b| vol.cylinder_for(b).is_none().then(|| Seen::of(own, b, vol)))
+        .collect()
 }
 
 /// The least speed |v| of any velocity that can be in conflict with a
@@ -281,6 +339,7 @@ fn slowest_conflict_speed(l: &Vector3<f64>, u: &Vector3<f64>, c: f64, horizon: f
 fn circle_bands<B: Body>(
     own: &Own,
     bodies: &[B],
+    seen: &[Option<Seen>],
     vol: &Volumes,
     circle: &Circle,
     lo: f64,
@@ -295,8 +354,11 @@ fn circle_bands<B: Body>(
     // every velocity on the circle has this speed (c0 ⊥ e1, e2)
     let speed = (circle.c0.norm_squared() + radius * radius).sqrt();
     let mut edges = Edges::with_capacity(bodies.len());
-    for body in bodies {
-        if let Some(cyl) = vol.cylinder_for(body) {
+    for (body, seen) in bodies.iter().zip(seen) {
+        let Some(seen) = seen else {
+            let cyl = vol
+                .cylinder_for(body)
+                .expect("a body without `Seen` has a cylinder");
             // t = tan(α/2) misses α = π
             edges.push(std::f64::consts::PI);
             let p = body.position() - own.state.position;
@@ -312,9 +374,9 @@ fn circle_bands<B: Body>(
             );
             edges.end_body();
             continue;
-        }
-        let (l, u, c, h) = terms(own, body, vol);
-        if slowest_conflict_speed(&l, &u, c, h) > speed {
+        };
+        let (l, u, c, h) = (seen.l, seen.u, seen.c, vol.horizon);
+        if seen.slowest > speed {
             edges.end_clear_body();
             continue;
         }
@@ -331,7 +393,11 @@ fn circle_bands<B: Body>(
         }
         // a plane between the circle and every velocity reaching R_p in
         // time (the cone's apex may be on the circle: `separate`)
-        if Reach::new(&l, c, h).is_some_and(|r| r.misses_circle(&a, &frame)) {
+        if seen
+            .reach
+            .as_ref()
+            .is_some_and(|r| r.misses_circle(&a, &frame))
+        {
             edges.end_clear_body();
             continue;
         }
@@ -767,14 +833,13 @@ mod tests {
             assert_eq!(on, off, "case {case}");
             blocked += usize::from(on.heading.iter().any(|b| !b.free));
             for b in &bodies {
-                let (l, u, c, h) = terms(&o, b, &Volumes::spheres(&cfg));
-                let a = -u + Vector3::new(0.0, 0.0, v.z);
+                let seen = Seen::of(&o, b, &Volumes::spheres(&cfg));
+                let a = -seen.u + Vector3::new(0.0, 0.0, v.z);
                 let r = v.xy().norm();
                 let f = separate::Frame::of(&Vector3::x(), &Vector3::y());
                 let f = separate::Frame { radius: r, ..f };
                 bodies_seen += 1;
-                cleared +=
-                    usize::from(Reach::new(&l, c, h).is_some_and(|x| x.misses_circle(&a, &f)));
+                cleared += usize::from(seen.reach.is_some_and(|x| x.misses_circle(&a, &f)));
             }
         }
         assert!(

@@ -103,7 +103,12 @@ impl Reach {
     /// `n` (unit) separates: `C` is bounded along it and `low`, the least
     /// `n·w` of the kind's velocities, exceeds its supremum there.
     fn separates(&self, n: &Vector3<f64>, low: f64, scale: f64) -> bool {
-        let nl = n.dot(&self.l_hat) * self.rho;
+        self.separates_at(n.dot(&self.l_hat), low, scale)
+    }
+
+    /// [`Reach::separates`] from `n·l̂` and `low`.
+    fn separates_at(&self, n_l: f64, low: f64, scale: f64) -> bool {
+        let nl = n_l * self.rho;
         nl + self.rp * (1.0 + MARGIN) <= 0.0 && low > (nl + self.rp) / self.horizon + MARGIN * scale
     }
 
@@ -112,47 +117,52 @@ impl Reach {
     pub fn misses_circle(&self, a: &Vector3<f64>, f: &Frame) -> bool {
         let r = f.radius;
         let scale = a.norm() + r + self.rho / self.horizon;
-        let low = |n: &Vector3<f64>| {
-            let (x, y) = (n.dot(&f.n1), n.dot(&f.n2));
-            n.dot(a) - r * (x * x + y * y).sqrt()
-        };
+        let nu = &f.normal;
+        let (nu_a, nu_l) = (nu.dot(a), nu.dot(&self.l_hat));
         // the circle's own plane, moved to the side away from the cone
-        let up = if f.normal.dot(&self.l_hat) > 0.0 {
-            -f.normal
-        } else {
-            f.normal
-        };
-        if self.separates(&up, up.dot(a), scale) {
+        // (n·w = ±ν·a all round)
+        let side = if nu_l > 0.0 { -1.0 } else { 1.0 };
+        if self.separates_at(side * nu_l, side * nu_a, scale) {
             return true;
         }
         // tangent to the circle where it comes nearest the apex, tilted:
-        // from there the circle curves away along the in-plane normal m
-        let d = f.normal * a.dot(&f.normal) - a;
+        // from there the circle curves away along the in-plane normal m.
+        // For n = m cos β + ν sin β (unit: m ⊥ ν, m in the plane), the
+        // in-plane part of n is m cos β, so min n·w = cos β (m·a − r) +
+        // sin β ν·a
+        let d = nu * nu_a - a;
         let dn = d.norm();
         if dn > 0.0 {
             let m = -d / dn;
+            let (m_a, m_l) = (m.dot(a), m.dot(&self.l_hat));
             for (c, s) in TILTS {
-                let n = m * c + f.normal * s;
-                if self.separates(&n, low(&n), scale) {
+                if self.separates_at(c * m_l + s * nu_l, c * (m_a - r) + s * nu_a, scale) {
                     return true;
                 }
             }
-            // turned from m toward −l instead: where l runs along the
-            // circle's tangent there, the circle falls behind its tangent
-            // by r(1 − cos θ) while the first ball's far side moves by
-            // ρ sin θ / T, best near θ = ρ/(rT)
-            let theta = (self.rho / (r * self.horizon)).min(std::f64::consts::FRAC_PI_2);
+            // turned from m toward −l instead (n ∝ m − l̂ tan θ): where l
+            // runs along the circle's tangent there, the circle falls
+            // behind its tangent by r(1 − cos θ) while the first ball's
+            // far side moves by ρ sin θ / T, best near θ = ρ/(rT)
+            let low = |n: &Vector3<f64>| {
+                let (x, y) = (n.dot(&f.n1), n.dot(&f.n2));
+                n.dot(a) - r * (x * x + y * y).sqrt()
+            };
+            let tan = self.rho / (r * self.horizon);
             for k in [1.0, 0.5, 2.0] {
-                let (s, c) = (theta * k).min(std::f64::consts::FRAC_PI_2).sin_cos();
-                let n = m * c - self.l_hat * s;
+                let n = m - self.l_hat * (tan * k);
                 let nn = n.norm();
-                if nn > 0.0 && self.separates(&(n / nn), low(&(n / nn)), scale) {
-                    return true;
+                if nn > 0.0 {
+                    let n = n / nn;
+                    if self.separates(&n, low(&n), scale) {
+                        return true;
+                    }
                 }
             }
         }
         let n = -self.l_hat;
-        self.separates(&n, low(&n), scale)
+        let (x, y) = (n.dot(&f.n1), n.dot(&f.n2));
+        self.separates(&n, n.dot(a) - r * (x * x + y * y).sqrt(), scale)
     }
 
     /// No velocity `σ d − u`, σ ∈ [lo, hi] (`hi` may be infinite, `d`
