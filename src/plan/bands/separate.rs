@@ -169,7 +169,8 @@ impl Reach {
     /// unit), is in `C` (a proof; `false` proves nothing).
     pub fn misses_segment(&self, u: &Vector3<f64>, d: &Vector3<f64>, lo: f64, hi: f64) -> bool {
         let top = if hi.is_finite() { hi.abs() } else { 0.0 };
-        let scale = u.norm() + lo.abs().max(top) + self.rho / self.horizon;
+        // |u|₁ ≥ |u|: a scale for the margin without a square root
+        let scale = u.x.abs() + u.y.abs() + u.z.abs() + lo.abs().max(top) + self.rho / self.horizon;
         let low = |n: &Vector3<f64>| {
             let nd = n.dot(d);
             -n.dot(u) + if nd >= 0.0 { lo * nd } else { hi * nd }
@@ -179,17 +180,14 @@ impl Reach {
             let pn = p.norm();
             (pn > 0.0).then(|| p / pn)
         };
-        // across the line, toward the first ball's far side: then n·w is
-        // the same all along it
-        let candidates = [
-            across(-u - self.l_hat * (self.rho / self.horizon)),
-            across(-self.l_hat),
-            Some(-self.l_hat),
-        ];
-        candidates
-            .into_iter()
-            .flatten()
-            .any(|n| self.separates(&n, low(&n), scale))
+        // −l first (a neighbour abeam), then across the line, where n·w
+        // is the same all along it: away from l, and toward the first
+        // ball's far side
+        let n = -self.l_hat;
+        self.separates(&n, low(&n), scale)
+            || across(n).is_some_and(|n| self.separates(&n, low(&n), scale))
+            || across(-u - self.l_hat * (self.rho / self.horizon))
+                .is_some_and(|n| self.separates(&n, low(&n), scale))
     }
 }
 
