@@ -654,16 +654,7 @@ mod tests {
     #[test]
     fn no_velocity_slower_than_the_bound_is_in_conflict() {
         let mut rng = Rng(0x6a09_e667_f3bc_c909);
-        let unit = |rng: &mut Rng| loop {
-            let v = Vector3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
-            if v.norm_squared() > 1e-6 && v.norm_squared() <= 1.0 {
-                break v.normalize();
-            }
-        };
+        let unit = |rng: &mut Rng| rng.unit();
         let (mut in_conflict, mut attained) = (0, 0);
         for case in 0..2000 {
             let o = own(50.0, 0.0, 0.0);

@@ -123,6 +123,19 @@ impl TestRng {
     pub(crate) fn range(&mut self, a: f64, b: f64) -> f64 {
         a + (b - a) * self.next()
     }
+    /// A direction, uniform on the sphere (drawn in the unit ball).
+    pub(crate) fn unit(&mut self) -> Vector3<f64> {
+        loop {
+            let v = Vector3::new(
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            );
+            if v.norm_squared() > 1e-6 && v.norm_squared() <= 1.0 {
+                break v.normalize();
+            }
+        }
+    }
 }
 
 #[cfg(test)]

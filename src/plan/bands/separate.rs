@@ -206,16 +206,7 @@ mod tests {
     }
 
     fn unit(rng: &mut Rng) -> Vector3<f64> {
-        loop {
-            let v = Vector3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            );
-            if v.norm_squared() > 1e-6 && v.norm_squared() <= 1.0 {
-                break v.normalize();
-            }
-        }
+        rng.unit()
     }
 
     /// Whatever is cleared reaches `C` nowhere: random bodies, many of
