@@ -302,9 +302,10 @@ pub struct SimConfig {
     /// Guidance bands: each UAV's [`GuidanceBands`] against the bodies it
     /// senses, at the guidance's margin and horizon, every
     /// [`SimConfig::bands_every`] steps (default `false`: the components
-    /// stay empty). It changes nothing the guidance decides. About 17 µs
-    /// per UAV against 20 sensed bodies (BENCHMARKS.md), so every step
-    /// they cost several times the step itself in dense traffic.
+    /// stay empty). It changes nothing the guidance decides. About 9 µs
+    /// per UAV against 20 sensed bodies (BENCHMARKS.md); every step they
+    /// cost many times the step itself in dense traffic (about 14× in
+    /// `crossing_flows_1000.ron`; once a second, about 1.8×).
     pub bands: bool,
     /// Steps between a UAV's band updates while [`SimConfig::bands`] is on
     /// (default 1: every step; at most [`MAX_BANDS_EVERY`]). With `k` > 1
