@@ -44,7 +44,7 @@
 //! is where the shortcut is taken), and a polynomial of one sign all
 //! round has no roots to isolate.
 
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::Vector3;
 
@@ -135,10 +135,9 @@ pub fn bands<B: Body>(
     // what the three kinds read of each body, once
     let vol = Volumes::spheres(cfg);
     let seen = seen_all(own, bodies, &vol);
-    let h = std::f64::consts::FRAC_PI_2;
     Bands {
-        heading: circle_bands(own, bodies, &seen, &vol, &heading_circle(own), -PI, PI),
-        flight_path: circle_bands(own, bodies, &seen, &vol, &flight_path_circle(own), -h, h),
+        heading: circle_bands(own, bodies, &seen, &vol, &heading_circle(own)),
+        flight_path: circle_bands(own, bodies, &seen, &vol, &flight_path_circle(own)),
         speed: speed_bands_seen(own, bodies, &seen, &vol, min_speed, max_speed),
     }
 }
@@ -168,14 +167,13 @@ pub fn speed_bands<B: Body>(
 /// [`heading_bands`] under `vol`'s volumes.
 pub(super) fn heading_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
     let seen = seen_all(own, bodies, vol);
-    circle_bands(own, bodies, &seen, vol, &heading_circle(own), -PI, PI)
+    circle_bands(own, bodies, &seen, vol, &heading_circle(own))
 }
 
 /// [`flight_path_bands`] under `vol`'s volumes.
 pub(super) fn flight_path_bands_in<B: Body>(own: &Own, bodies: &[B], vol: &Volumes) -> Vec<Band> {
     let seen = seen_all(own, bodies, vol);
-    let h = std::f64::consts::FRAC_PI_2;
-    circle_bands(own, bodies, &seen, vol, &flight_path_circle(own), -h, h)
+    circle_bands(own, bodies, &seen, vol, &flight_path_circle(own))
 }
 
 /// The heading circle: the velocities at the current flight-path angle
@@ -186,6 +184,7 @@ fn heading_circle(own: &Own) -> Circle {
         c0: Vector3::new(0.0, 0.0, s * phi.sin()),
         e1: Vector3::new(s * phi.cos(), 0.0, 0.0),
         e2: Vector3::new(0.0, s * phi.cos(), 0.0),
+        range: (-PI, PI),
     }
 }
 
@@ -197,6 +196,7 @@ fn flight_path_circle(own: &Own) -> Circle {
         c0: Vector3::zeros(),
         e1: Vector3::new(s * psi.cos(), s * psi.sin(), 0.0),
         e2: Vector3::new(0.0, 0.0, s),
+        range: (-FRAC_PI_2, FRAC_PI_2),
     }
 }
 
@@ -269,11 +269,12 @@ fn speed_bands_seen<B: Body>(
     merge(own, bodies, vol, &velocity, min_speed, max_speed, &edges)
 }
 
-/// `v(α) = c0 + e1 cos α + e2 sin α`.
+/// `v(α) = c0 + e1 cos α + e2 sin α`, its bands on `range` (rad).
 struct Circle {
     c0: Vector3<f64>,
     e1: Vector3<f64>,
     e2: Vector3<f64>,
+    range: (f64, f64),
 }
 
 /// What every band kind reads of a body judged by its sphere, found once
@@ -344,9 +345,8 @@ fn circle_bands<B: Body>(
     seen: &[Option<Seen>],
     vol: &Volumes,
     circle: &Circle,
-    lo: f64,
-    hi: f64,
 ) -> Vec<Band> {
+    let (lo, hi) = circle.range;
     let velocity = |a: f64| circle.c0 + circle.e1 * a.cos() + circle.e2 * a.sin();
     // the circle's plane: centre offset from the body's velocity split
     // into in-plane and normal parts, for the bounds on |w| below (e1, e2
@@ -362,7 +362,7 @@ fn circle_bands<B: Body>(
                 .cylinder_for(body)
                 .expect("a body without `Seen` has a cylinder");
             // t = tan(α/2) misses α = π
-            edges.push(std::f64::consts::PI);
+            edges.push(PI);
             let p = body.position() - own.state.position;
             let a = circle.c0 - body.velocity();
             // w(α) = a + e1 cos α + e2 sin α, per component
@@ -429,7 +429,7 @@ fn circle_bands<B: Body>(
             continue;
         }
         // t = tan(α/2) misses α = π
-        edges.push(std::f64::consts::PI);
+        edges.push(PI);
         edges.extend(trig_roots(&cone).as_slice());
         // the horizon cannot bind where every |w| ≥ √c / T: a velocity in
         // the cone has b ≥ √(c |w|²), so its contact time c / (b + √(b² −
