@@ -205,10 +205,6 @@ mod tests {
         t > 0.0 && (l - w * t).norm() < rp
     }
 
-    fn unit(rng: &mut Rng) -> Vector3<f64> {
-        rng.unit()
-    }
-
     /// Whatever is cleared reaches `C` nowhere: random bodies, many of
     /// them neighbours of one flow (velocity on or near the circle), and
     /// circles and segments sampled at 20 000 points; the proof must
@@ -230,26 +226,26 @@ mod tests {
         let (mut circles, mut segments) = (0, 0);
         for case in 0..3000 {
             let horizon = rng.range(2.0, 60.0);
-            let l = unit(&mut rng) * rng.range(30.0, 1500.0);
+            let l = rng.unit() * rng.range(30.0, 1500.0);
             let rp = rng.range(2.0, 25.0);
             let c = l.norm_squared() - rp * rp;
             let Some(reach) = Reach::new(&l, c, horizon) else {
                 continue;
             };
             let (e1, e2) = {
-                let n = unit(&mut rng);
-                let x = n.cross(&unit(&mut rng)).normalize();
+                let n = rng.unit();
+                let x = n.cross(&rng.unit()).normalize();
                 let s = rng.range(10.0, 120.0);
                 (x * s, n.cross(&x) * s)
             };
             let f = Frame::of(&e1, &e2);
             // the body's velocity on the circle, near it, or anywhere
-            let centre = unit(&mut rng) * rng.range(0.0, 60.0);
+            let centre = rng.unit() * rng.range(0.0, 60.0);
             let on = centre + e1 * 0.3f64.cos() + e2 * 0.3f64.sin();
             let u = match case % 3 {
                 0 => on,
-                1 => on + unit(&mut rng) * rng.range(0.0, 5.0),
-                _ => unit(&mut rng) * rng.range(0.0, 120.0),
+                1 => on + rng.unit() * rng.range(0.0, 5.0),
+                _ => rng.unit() * rng.range(0.0, 120.0),
             };
             let a = centre - u;
             if reach.misses_circle(&a, &f) {
@@ -260,7 +256,7 @@ mod tests {
                     assert!(!reaches(&l, rp, &w, horizon), "case {case}: circle at {t}");
                 }
             }
-            let d = unit(&mut rng);
+            let d = rng.unit();
             let (lo, hi) = (rng.range(0.0, 40.0), rng.range(40.0, 150.0));
             if reach.misses_segment(&u, &d, lo, hi) {
                 segments += 1;

@@ -93,13 +93,12 @@ fn every_speed_toward_a_still_obstacle_is_a_conflict() {
 #[test]
 fn no_velocity_slower_than_the_bound_is_in_conflict() {
     let mut rng = Rng(0x6a09_e667_f3bc_c909);
-    let unit = |rng: &mut Rng| rng.unit();
     let (mut in_conflict, mut attained) = (0, 0);
     for case in 0..2000 {
         let o = own(50.0, 0.0, 0.0);
         let horizon = rng.range(2.0, 60.0);
-        let l = unit(&mut rng) * rng.range(30.0, 3000.0);
-        let u = unit(&mut rng) * rng.range(0.0, 120.0);
+        let l = rng.unit() * rng.range(30.0, 3000.0);
+        let u = rng.unit() * rng.range(0.0, 120.0);
         let b = body(1, l.into(), u.into(), rng.range(5.0, 25.0));
         let r = b.radius + o.radius;
         let c = l.norm_squared() - r * r;
@@ -111,9 +110,9 @@ fn no_velocity_slower_than_the_bound_is_in_conflict() {
         for i in 0..400 {
             let v = if i % 2 == 0 {
                 let k = 1.0 / horizon + rng.range(0.0, 0.5);
-                u + l * k + unit(&mut rng) * (r * k * rng.next())
+                u + l * k + rng.unit() * (r * k * rng.next())
             } else {
-                u + unit(&mut rng) * rng.range(0.0, 250.0)
+                u + rng.unit() * rng.range(0.0, 250.0)
             };
             if conflict_time(&o, &v, &b, 1.0, horizon).is_some() {
                 in_conflict += 1;
